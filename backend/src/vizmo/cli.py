@@ -1,0 +1,123 @@
+"""The ``vizmo`` command: JSON on stdout, ``FILE:LINE: message`` on stderr, exit 2 on bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from vizmo.errors import FormatError
+
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors in the command's one error form (exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: {message}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def _emit(document: dict[str, Any]) -> None:
+    print(json.dumps(document, allow_nan=False, default=_json_default))
+
+
+def _json_default(value: object) -> object:
+    tolist = getattr(value, "tolist", None)
+    if callable(tolist):
+        return tolist()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
+
+
+def _info(args: argparse.Namespace) -> int:
+    from vizmo.formats.registry import read
+    from vizmo.summary import summarize
+
+    status = 0
+    for name in args.files:
+        try:
+            _emit({"file": name, **summarize(read(name))})
+        except FormatError as error:
+            print(error.located(name), file=sys.stderr)
+            status = EXIT_BAD_INPUT
+    return status
+
+
+def _convert(args: argparse.Namespace) -> int:
+    from vizmo.conversion import convert
+
+    _emit(convert(args.input, args.output, variant=args.variant, environment_file=args.env))
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from vizmo.checking import check_files
+
+    _emit(
+        check_files(
+            args.env,
+            query_file=args.query,
+            path_file=args.path,
+            map_file=args.map,
+            cfgs=args.cfg or [],
+        )
+    )
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from vizmo.demo.scenes import write_demos
+
+    _emit({"written": [str(p) for p in write_demos(Path(args.folder))]})
+    return 0
+
+
+def _parser() -> _Parser:
+    parser = _Parser(prog="vizmo", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    info = commands.add_parser("info", help="summarize files: kind and counts")
+    info.add_argument("files", nargs="+", metavar="FILE")
+    info.set_defaults(run=_info)
+
+    convert = commands.add_parser("convert", help="convert a file to another format")
+    convert.add_argument("input", metavar="IN")
+    convert.add_argument("output", metavar="OUT")
+    convert.add_argument("--variant", help="the variant to write (e.g. current, legacy, plum)")
+    convert.add_argument("--env", help="environment that gives the DOF units of cfg files")
+    convert.set_defaults(run=_convert)
+
+    check = commands.add_parser("check", help="validity of configurations and roadmap edges")
+    check.add_argument("env", metavar="ENV")
+    check.add_argument("--query")
+    check.add_argument("--path")
+    check.add_argument("--map")
+    check.add_argument("--cfg", action="append", help='a configuration line, e.g. "0 1.5 2"')
+    check.set_defaults(run=_check)
+
+    demo = commands.add_parser("demo", help="write the demo problems into a folder")
+    demo.add_argument("folder")
+    demo.set_defaults(run=_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    run: Callable[[argparse.Namespace], int] = args.run
+    try:
+        return run(args)
+    except FormatError as error:
+        print(error, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as error:
+        print(f"{error.filename or 'vizmo'}: {error.strerror or error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

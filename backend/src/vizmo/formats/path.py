@@ -1,0 +1,162 @@
+"""Paths (``.path``, formats.md 1.6): a version line, one line skipped, a count N, N lines.
+
+- ``Path Version 2012``: cfg lines with a robot index. Several robots' frames are
+  interleaved: every robot's frame 0 (in robot order), then every robot's frame 1, ...;
+  N counts lines, and each robot's lines in order are its frames. The second line holds the
+  number of robots (PMPL writes 1).
+- ``Path Version 20001125``: cfg lines without a robot index (legacy units). PMPL went on
+  writing this version line over indexed cfgs, so the content decides (see
+  :func:`vizmo.formats.cfg.detect_indexed`); such a file reads as a 2012 path.
+- ``Path Version 20001022``: per-link poses; the second line holds the link count B, and
+  each of the N lines ``x y z rx ry rz`` for every link, angles in the legacy unit (turns,
+  [0, 1) x 360 degrees). They are kept as :attr:`Path.link_poses`, angles in radians.
+
+Units of cfg values: see :mod:`vizmo.formats.cfg`.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from vizmo.errors import FormatError
+from vizmo.formats.cfg import (
+    CfgLineReader,
+    CfgUnits,
+    angle_factor,
+    detect_indexed,
+    format_cfgs,
+    group_by_robot,
+    in_range,
+    interleave,
+    token_error,
+    token_lines,
+)
+from vizmo.formats.numbers import unscale
+from vizmo.formats.textio import read_text, write_text_atomic
+from vizmo.formats.tokens import Token, is_integer, is_number
+from vizmo.model import Environment, Path, PathVariant
+
+MAGIC = "VIZMO_PATH_FILE"
+_POSE = 6
+_TURN = angle_factor(indexed=False)
+
+
+def _variant(header: list[Token], file: str | None) -> PathVariant:
+    words = [t.text for t in header]
+    lowered = [w.lower() for w in words]
+    if "version" in lowered:
+        at = lowered.index("version") + 1
+        if at < len(words) and words[at] in set(PathVariant):
+            return PathVariant(words[at])
+    raise token_error(
+        header[-1] if "version" in lowered else header[0],
+        "unknown path file version",
+        f"'{MAGIC} Path Version 2012|20001125|20001022'",
+        file,
+        found=" ".join(words),
+    )
+
+
+def _single_integer(line: list[Token], what: str, file: str | None, high: int) -> int:
+    token = line[0]
+    if len(line) != 1 or not is_integer(token.text) or len(token.text) > 12:
+        raise token_error(line[-1] if len(line) > 1 else token, "bad " + what, what, file)
+    value = int(token.text)
+    if not 0 <= value <= high:
+        raise token_error(token, what + " out of range", f"{what} in [0, {high}]", file)
+    return value
+
+
+def _link_poses(lines: list[list[Token]], links: int, file: str | None) -> np.ndarray:
+    width = links * _POSE
+    values: list[float] = []
+    for line in lines:
+        if len(line) != width:
+            raise token_error(
+                line[min(width, len(line) - 1)],
+                "wrong number of link pose values",
+                f"{width} values ({links} links x {_POSE})",
+                file,
+                found=f"{len(line)} values",
+            )
+        for token in line:
+            if not is_number(token.text) or not in_range(float(token.text)):
+                raise token_error(token, "bad number", "a link pose value", file)
+            values.append(float(token.text))
+    poses = np.array(values, dtype=np.float64).reshape(len(lines), links, _POSE)
+    poses[..., 3:] *= _TURN
+    return poses
+
+
+def loads(text: str, file: str | None = None, environment: Environment | None = None) -> Path:
+    lines = token_lines(text)
+    if len(lines) < 3:
+        raise FormatError(
+            "path file too short",
+            file=file,
+            line=max(text.count("\n"), 1),
+            expected="a version line, a line, and a frame count",
+            found="end of file",
+        )
+    variant = _variant(lines[0], file)
+    count = _single_integer(lines[2], "frame count", file, len(lines) - 3)
+    body = lines[3 : 3 + count]
+    if variant is PathVariant.V20001022:
+        links = _single_integer(lines[1], "link count", file, len(text))
+        if links == 0 and count:
+            raise token_error(lines[1][0], "no links", "a link count of 1 or more", file)
+        return Path(link_poses=_link_poses(body, links, file), variant=variant)
+    units = CfgUnits(environment)
+    indexed = variant is PathVariant.V2012 or detect_indexed(body, units)
+    reader = CfgLineReader(units, indexed, file)
+    cfgs = [reader.parse(line) for line in body]
+    return Path(
+        configs=group_by_robot(cfgs, units, indexed),
+        variant=PathVariant.V2012 if indexed else PathVariant.V20001125,
+    )
+
+
+def read(path: str | os.PathLike[str], environment: Environment | None = None) -> Path:
+    name = os.fspath(path)
+    try:
+        return loads(read_text(name), file=name, environment=environment)
+    except FormatError as error:
+        raise error.located(name) from None
+
+
+def dumps(
+    path: Path, environment: Environment | None = None, variant: PathVariant | None = None
+) -> str:
+    """The path as ``variant``: 2012 unless given (pass ``path.variant`` to write a file back
+    in its own version), or 20001022 for a path that holds only per-link poses."""
+    if variant is None:
+        only_poses = path.link_poses is not None and not path.configs
+        variant = PathVariant.V20001022 if only_poses else PathVariant.V2012
+    if variant is PathVariant.V20001022:
+        if path.link_poses is None:
+            raise ValueError("version 20001022 stores per-link poses, and the path has none")
+        poses = np.array(path.link_poses, dtype=np.float64)
+        poses[..., 3:] = unscale(poses[..., 3:], _TURN)
+        second = str(poses.shape[1])
+        rows = format_cfgs(poses.reshape(len(poses), poses.shape[1] * _POSE), None)
+    else:
+        indexed = variant is PathVariant.V2012
+        if not indexed and set(path.configs) - {0}:
+            raise ValueError("version 20001125 has no robot index: only robot 0 can be written")
+        if path.link_poses is not None and not path.configs:
+            raise ValueError("the path holds per-link poses only: write it as version 20001022")
+        second = str(max(len(path.configs), 1))
+        rows = interleave(path.configs, CfgUnits(environment), indexed)
+    lines = [f"{MAGIC}   Path Version {variant.value}", second, str(len(rows)), *rows]
+    return "".join(line + "\n" for line in lines)
+
+
+def write(
+    path: Path,
+    target: str | os.PathLike[str],
+    environment: Environment | None = None,
+    variant: PathVariant | None = None,
+) -> None:
+    write_text_atomic(target, dumps(path, environment, variant))
