@@ -365,8 +365,9 @@ def test_truncated_file_names_its_last_line() -> None:
 
 
 def test_huge_counts_are_refused_before_anything_is_allocated() -> None:
-    assert "out of range" in str(error_of("Multibodies 99999999999 Passive a.g 0 0 0 0 0 0"))
-    assert "out of range" in str(error_of("Multibodies 1 Active 2147483648 a.g Joint"))
+    assert "file ends before" in str(error_of("Multibodies 99999999999 Passive a.g 0 0 0 0 0 0"))
+    assert "file ends before" in str(error_of("Multibodies 1 Active 2147483648 a.g Joint"))
+    assert "out of range" in str(error_of("Multibodies 1 Active 99999999999999999999999 a.g"))
 
 
 def test_unknown_tags_and_trailing_tokens() -> None:

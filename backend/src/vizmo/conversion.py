@@ -13,15 +13,17 @@ from pathlib import Path as FilePath
 from typing import Any
 
 from vizmo.errors import FormatError
-from vizmo.formats import env, graphml, mesh, ompl_problem, path, query, roadmap
+from vizmo.formats import env, graphml, mesh, ompl_path, ompl_problem, path, query, roadmap
 from vizmo.formats.registry import (
     FileKind,
     extension,
+    is_ompl_path,
     kind_of,
     read_environment,
     read_path,
     read_roadmap,
 )
+from vizmo.formats.textio import read_text
 from vizmo.model import Environment, EnvironmentVariant, PathVariant
 
 
@@ -110,7 +112,10 @@ def _path_to_path(request: Request) -> list[str]:
     names = [v.value for v in PathVariant]
     variant = PathVariant(_choice(request.variant, PathVariant.V2012.value, names, "path"))
     motion = read_path(request.source, environment=request.context)
-    path.write(motion, request.target, environment=request.context, variant=variant)
+    context = request.context
+    if context is None and is_ompl_path(read_text(request.source)):
+        context = ompl_path.state_space_environment(motion)
+    path.write(motion, request.target, environment=context, variant=variant)
     return [request.target]
 
 

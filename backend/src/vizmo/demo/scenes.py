@@ -61,20 +61,17 @@ def _obstacle(
     )
 
 
+def _rigid_robot(
+    base: BaseType, motion: BaseMotion, color: tuple[float, float, float]
+) -> MultiBody:
+    body = Body(mesh="robot.g", color=(*color, 1.0), base_type=base, base_motion=motion)
+    return MultiBody(kind=MultiBodyKind.ACTIVE, bodies=[body])
+
+
 def narrow() -> Demo:
     """Two parallel plates with a cube robot between them (thesis Fig. 9): the start is in
     the slot, where the cube barely fits, and the goal is away from the plates."""
-    robot = MultiBody(
-        kind=MultiBodyKind.ACTIVE,
-        bodies=[
-            Body(
-                mesh="robot.g",
-                color=(1.0, 0.55, 0.0, 1.0),
-                base_type=BaseType.VOLUMETRIC,
-                base_motion=BaseMotion.ROTATIONAL,
-            )
-        ],
-    )
+    robot = _rigid_robot(BaseType.VOLUMETRIC, BaseMotion.ROTATIONAL, (1.0, 0.55, 0.0))
     plates = [_obstacle("plate.g", (0.0, y, 0.0), (0.35, 0.45, 0.6)) for y in (-0.75, 0.75)]
     environment = Environment(
         boundary=Boundary(shape=BoundaryShape.BOX, ranges=[(-8, 8), (-4, 4), (-8, 8)]),
@@ -153,17 +150,7 @@ def maze() -> Demo:
         for col, cell in enumerate(line)
         if cell == "#"
     ]
-    robot = MultiBody(
-        kind=MultiBodyKind.ACTIVE,
-        bodies=[
-            Body(
-                mesh="robot.g",
-                color=(0.9, 0.1, 0.1, 1.0),
-                base_type=BaseType.PLANAR,
-                base_motion=BaseMotion.TRANSLATIONAL,
-            )
-        ],
-    )
+    robot = _rigid_robot(BaseType.PLANAR, BaseMotion.TRANSLATIONAL, (0.9, 0.1, 0.1))
     environment = Environment(
         boundary=Boundary(shape=BoundaryShape.BOX, ranges=[(-half, half), (-half, half)]),
         multibodies=[robot, *walls],

@@ -176,6 +176,30 @@ def token_error(
     )
 
 
+def number_rows(
+    lines: Sequence[Sequence[Token]], width: int, what: str, file: str | None
+) -> FloatArray:
+    """(T, width) numbers of lines that must each hold ``width`` decimal numbers; ``what``
+    says what those are, for the error."""
+    values: list[float] = []
+    for line in lines:
+        if len(line) != width:
+            raise token_error(
+                line[min(width, len(line) - 1)],
+                f"wrong number of {what}",
+                f"{width} {what}",
+                file,
+                found=f"{len(line)} values",
+            )
+        for token in line:
+            if not is_number(token.text) or not in_range(float(token.text)):
+                raise token_error(
+                    token, "bad number", f"a decimal number of at most {LARGEST:g}", file
+                )
+            values.append(float(token.text))
+    return np.array(values, dtype=np.float64).reshape(len(lines), width)
+
+
 @dataclass(frozen=True, slots=True)
 class CfgLine:
     robot: int

@@ -14,12 +14,11 @@ import os
 import numpy as np
 
 from vizmo.errors import FormatError
-from vizmo.formats.cfg import LARGEST, in_range, token_error, token_lines
+from vizmo.formats.cfg import number_rows, token_error, token_lines
 from vizmo.formats.numbers import fmt_all
 from vizmo.formats.textio import read_text, write_text_atomic
-from vizmo.formats.tokens import is_number
 from vizmo.kinematics.rotations import euler_to_quaternion, quaternion_to_euler
-from vizmo.model import Path
+from vizmo.model import BaseMotion, BaseType, Body, Environment, MultiBody, MultiBodyKind, Path
 
 SE2_WIDTH = 3
 SE3_WIDTH = 7
@@ -44,23 +43,7 @@ def loads(text: str, file: str | None = None) -> Path:
             file,
             found=f"{width} values",
         )
-    values: list[float] = []
-    for line in lines:
-        if len(line) != width:
-            raise token_error(
-                line[min(width, len(line) - 1)],
-                "wrong number of state values",
-                f"{width} values, as on the first line",
-                file,
-                found=f"{len(line)} values",
-            )
-        for token in line:
-            if not is_number(token.text) or not in_range(float(token.text)):
-                raise token_error(
-                    token, "bad number", f"a decimal number of at most {LARGEST:g}", file
-                )
-            values.append(float(token.text))
-    states = np.array(values).reshape(len(lines), width)
+    states = number_rows(lines, width, "state values, as on the first line", file)
     if width == SE2_WIDTH:
         return Path(configs={0: states})
     quaternions = states[:, [6, 3, 4, 5]]
@@ -97,3 +80,13 @@ def dumps(path: Path) -> str:
 
 def write(path: Path, target: str | os.PathLike[str]) -> None:
     write_text_atomic(target, dumps(path))
+
+
+def state_space_environment(path: Path) -> Environment:
+    """An environment of just the rigid robot whose DOF layout is the path's state space
+    (SE(2): planar, SE(3): volumetric, both rotational): it tells the cfg writers which
+    values are angles when a path is converted without an environment."""
+    width = max((c.shape[1] for c in path.configs.values()), default=SE2_WIDTH)
+    base = BaseType.PLANAR if width == SE2_WIDTH else BaseType.VOLUMETRIC
+    body = Body(mesh="robot", base_type=base, base_motion=BaseMotion.ROTATIONAL)
+    return Environment(multibodies=[MultiBody(kind=MultiBodyKind.ACTIVE, bodies=[body])])

@@ -28,14 +28,14 @@ from vizmo.formats.cfg import (
     detect_indexed,
     format_cfgs,
     group_by_robot,
-    in_range,
     interleave,
+    number_rows,
     token_error,
     token_lines,
 )
 from vizmo.formats.numbers import unscale
 from vizmo.formats.textio import read_text, write_text_atomic
-from vizmo.formats.tokens import Token, is_integer, is_number
+from vizmo.formats.tokens import Token, is_integer
 from vizmo.model import Environment, Path, PathVariant
 
 MAGIC = "VIZMO_PATH_FILE"
@@ -70,22 +70,8 @@ def _single_integer(line: list[Token], what: str, file: str | None, high: int) -
 
 
 def _link_poses(lines: list[list[Token]], links: int, file: str | None) -> np.ndarray:
-    width = links * _POSE
-    values: list[float] = []
-    for line in lines:
-        if len(line) != width:
-            raise token_error(
-                line[min(width, len(line) - 1)],
-                "wrong number of link pose values",
-                f"{width} values ({links} links x {_POSE})",
-                file,
-                found=f"{len(line)} values",
-            )
-        for token in line:
-            if not is_number(token.text) or not in_range(float(token.text)):
-                raise token_error(token, "bad number", "a link pose value", file)
-            values.append(float(token.text))
-    poses = np.array(values, dtype=np.float64).reshape(len(lines), links, _POSE)
+    what = f"link pose values ({links} links x {_POSE})"
+    poses = number_rows(lines, links * _POSE, what, file).reshape(len(lines), links, _POSE)
     poses[..., 3:] *= _TURN
     return poses
 

@@ -148,8 +148,16 @@ class TokenStream:
     def count(self, what: str, item_tokens: int = 1) -> int:
         """A non-negative count that the rest of the file could hold (``item_tokens`` each),
         so a huge count in a header never makes a reader allocate for it."""
-        remaining = len(self.tokens) - self.position - 1
-        return self.integer(what, 0, max(remaining // max(item_tokens, 1), 0))
+        token = self.peek()
+        value = self.integer(what, 0)
+        remaining = len(self.tokens) - self.position
+        if value > remaining // max(item_tokens, 1):
+            raise self.error(
+                f"the file ends before its {value} {what.removeprefix('the number of ')} are given",
+                f"at most {remaining // max(item_tokens, 1)} for what follows",
+                token,
+            )
+        return value
 
 
 def parse_number(text: str, stream: TokenStream, token: Token, what: str = "a number") -> float:
