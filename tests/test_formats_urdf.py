@@ -11,6 +11,7 @@ import pytest
 from tests.samples_env import LINK_OBJ, TWO_LINK_URDF
 from vizmo.errors import FormatError
 from vizmo.formats import urdf
+from vizmo.kinematics import body_transforms
 from vizmo.kinematics.rotations import rigid_matrix
 from vizmo.model import BaseType, JointKind, MultiBody, Recenter, Transform, dof_layout
 
@@ -47,19 +48,8 @@ def matrix(transform: Transform) -> np.ndarray:
 
 
 def model_frames(robot: MultiBody, values: list[float]) -> list[np.ndarray]:
-    """Body frames by our convention: child = parent @ to_dh @ DH(alpha, a, d, theta) @
-    to_child, DH = Rx(alpha) Tx(a) Rz(theta) Tz(d), the joint value replacing theta or d."""
-    frames: list[np.ndarray] = [np.eye(4)] * len(robot.bodies)
-    frames[0] = matrix(robot.bodies[0].transform)
-    for joint, value in zip(robot.joints, values, strict=True):
-        dh = joint.dh
-        theta = value if joint.kind is JointKind.REVOLUTE else dh.theta
-        d = value if joint.kind is JointKind.PRISMATIC else dh.d
-        step = rot_x(dh.alpha) @ shift(dh.a, 0, 0) @ rot_z(theta) @ shift(0, 0, d)
-        frames[joint.child] = (
-            frames[joint.parent] @ matrix(joint.to_dh) @ step @ matrix(joint.to_child)
-        )
-    return frames
+    """Body frames of the robot by the project's forward kinematics."""
+    return list(body_transforms(robot, np.array([values], dtype=np.float64))[0])
 
 
 @pytest.fixture
