@@ -10,6 +10,7 @@ import trimesh
 
 from vizmo.collision import (
     CollisionWorld,
+    check_batch,
     check_edge,
     check_edges,
     interpolate,
@@ -131,3 +132,40 @@ def test_results_do_not_depend_on_batch_sizes(monkeypatch: pytest.MonkeyPatch) -
     assert np.array_equal(whole.valid, pieces.valid)
     assert np.array_equal(whole.first_invalid, pieces.first_invalid, equal_nan=True)
     assert np.array_equal(whole.configs[0], pieces.configs[0], equal_nan=True)
+
+
+def every_point(world: CollisionWorld, starts: np.ndarray, goals: np.ndarray):
+    """The reference: check every point of every edge, take each edge's first invalid one."""
+    layout = dof_layout(world.environment.robots[0], world.environment.boundary)
+    steps = segment_counts(world, {0: starts}, {0: goals})
+    edge = np.repeat(np.arange(len(steps)), steps + 1)
+    k = np.concatenate([np.arange(n + 1) for n in steps])
+    t = k / steps[edge]
+    bad = ~check_batch(world, {0: interpolate(layout, starts[edge], goals[edge], t)}).valid
+    first = np.full(len(steps), np.nan)
+    hit, at = np.unique(edge[bad], return_index=True)
+    first[hit] = t[np.flatnonzero(bad)[at]]
+    return steps, first
+
+
+@pytest.mark.parametrize(("per_round", "per_batch"), [(4096, 65_536), (64, 1000), (1, 7)])
+def test_early_exit_equals_checking_every_point(
+    monkeypatch: pytest.MonkeyPatch, per_round: int, per_batch: int
+) -> None:
+    rng = np.random.default_rng(13)
+    w = world(robot(), block(0.0), block(3.0, 3.0), block(-4.0, 2.0), block(2.0, -5.0))
+    starts = np.c_[rng.uniform(-8, 8, (400, 2)), rng.uniform(-3, 3, 400)]
+    goals = starts + np.c_[rng.normal(0, 3, (400, 2)), rng.uniform(-3, 3, 400)]
+    steps, first = every_point(w, starts, goals)
+    assert 0.2 < np.isnan(first).mean() < 0.8 and (first[~np.isnan(first)] > 0).any()
+    monkeypatch.setattr(local_planner, "POINTS_PER_ROUND", per_round)
+    monkeypatch.setattr(local_planner, "POINTS_PER_BATCH", per_batch)
+    result = check_edges(w, {0: starts}, {0: goals})
+    assert np.array_equal(result.steps, steps)
+    assert np.array_equal(result.first_invalid, first, equal_nan=True)
+    assert np.array_equal(result.valid, np.isnan(first))
+    layout = dof_layout(w.environment.robots[0], w.environment.boundary)
+    bad = ~np.isnan(first)
+    expected = interpolate(layout, starts[bad], goals[bad], first[bad])
+    assert np.array_equal(result.configs[0][bad], expected)
+    assert np.isnan(result.configs[0][~bad]).all()

@@ -37,8 +37,12 @@ def _all3(a: np.ndarray) -> BoolArray:
 
 
 def boxes_overlap(lo1: np.ndarray, hi1: np.ndarray, lo2: np.ndarray, hi2: np.ndarray) -> BoolArray:
-    """Whether boxes overlap or touch, broadcast over leading axes."""
-    return _all3((lo1 <= hi2) & (lo2 <= hi1))
+    """Whether boxes overlap or touch, broadcast over leading axes. One axis at a time: numpy
+    broadcasts far faster over the leading axes than with a trailing axis of 3."""
+    out = (lo1[..., 0] <= hi2[..., 0]) & (lo2[..., 0] <= hi1[..., 0])
+    for axis in (1, 2):
+        out &= (lo1[..., axis] <= hi2[..., axis]) & (lo2[..., axis] <= hi1[..., axis])
+    return np.asarray(out)
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,8 @@ class OccupancyGrid:
     origin: FloatArray
     cell: FloatArray
     shape: npt.NDArray[np.intp]
+    marked: BoolArray
+    """(nx, ny, nz) the cells some box reaches."""
     sums: npt.NDArray[np.int64]
     """(nx+1, ny+1, nz+1) prefix sums of the marked cells."""
 
@@ -62,22 +68,30 @@ class OccupancyGrid:
         extent = top - origin
         side = float(extent.max()) / cells if extent.max() > 0 else 1.0
         shape = np.maximum(1, np.ceil(extent / side)).astype(np.intp)
-        grid = cls(origin, np.full(3, side), shape, np.zeros(tuple(shape + 1), np.int64))
-        marked = np.zeros(tuple(shape), np.int64)
+        marked = np.zeros(tuple(shape), dtype=bool)
+        grid = cls(origin, np.full(3, side), shape, marked, np.zeros(tuple(shape + 1), np.int64))
         first, last = grid.cell_range(lo, hi)
         for (x0, y0, z0), (x1, y1, z1) in zip(first.tolist(), last.tolist(), strict=True):
-            marked[x0 : x1 + 1, y0 : y1 + 1, z0 : z1 + 1] = 1
+            marked[x0 : x1 + 1, y0 : y1 + 1, z0 : z1 + 1] = True
         grid.sums[1:, 1:, 1:] = marked.cumsum(0).cumsum(1).cumsum(2)
         return grid
+
+    def cell_index(self, points: np.ndarray) -> npt.NDArray[np.intp]:
+        """The cell index (..., 3) of points, clipped to the grid (monotone along each axis)."""
+        cell = np.floor((points - self.origin) / self.cell)
+        return np.clip(cell, 0, self.shape - 1).astype(np.intp)
 
     def cell_range(
         self, lo: np.ndarray, hi: np.ndarray
     ) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
         """First and last cell index (..., 3) that boxes reach, clipped to the grid."""
-        top = self.shape - 1
-        first = np.clip(np.floor((lo - self.origin) / self.cell), 0, top).astype(np.intp)
-        last = np.clip(np.floor((hi - self.origin) / self.cell), 0, top).astype(np.intp)
-        return first, last
+        return self.cell_index(lo), self.cell_index(hi)
+
+    def occupied(self, points: np.ndarray) -> BoolArray:
+        """(...) whether points (..., 3) lie in a marked cell (so may lie in a fixed box)."""
+        inside = _all3((points >= self.origin) & (points <= self.origin + self.cell * self.shape))
+        x, y, z = np.moveaxis(self.cell_index(points), -1, 0)
+        return np.asarray(inside & self.marked[x, y, z])
 
     def may_overlap(self, lo: np.ndarray, hi: np.ndarray) -> BoolArray:
         """(...) whether boxes (..., 3) reach a marked cell (so may overlap a fixed box)."""

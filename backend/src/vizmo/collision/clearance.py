@@ -2,7 +2,9 @@
 points, per configuration (fcl ``distance``; zero when touching or intersecting).
 
 Distance queries cost 10-50 collision checks each, so this is for showing a configuration,
-not for the inner loop of a planner.
+not for the inner loop of a planner. Distances are between surfaces: a robot wholly inside a
+closed obstacle, invalid by the containment rule of :mod:`vizmo.collision.validity`, has the
+distance to the obstacle's surface.
 """
 
 from __future__ import annotations

@@ -3,8 +3,9 @@ that uses it.
 
 A body's geometry is its mesh with the vertices moved into the body frame by the mesh's
 recentring offset (``-a(COM)`` etc.), so that the body's world transform is the pose fcl
-needs. Meshes are surfaces: a body wholly inside another without touching its triangles
-neither collides with it nor is at distance zero from it (as in FCL and OMPL.app).
+needs. Meshes are surfaces to fcl: a body wholly inside another without touching its
+triangles does not collide with it there, so each geometry also keeps what the containment
+test needs (:mod:`vizmo.collision.containment`); distances still measure the surfaces.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import fcl
 import numpy as np
 import scipy.spatial
 
+from vizmo.collision.containment import Components, Solid, merged
 from vizmo.model.arrays import FloatArray, IntArray
 from vizmo.model.environment import Body
 from vizmo.model.geometry import Mesh, recentring_offset
@@ -54,11 +56,17 @@ class BodyGeometry:
     """(3,) half extents of that box."""
     hull: FloatArray
     """(H, 3) convex-hull vertices, for the boundary test."""
+    components: Components
+    """Its connected components, for the containment test."""
+    solid: Solid | None
+    """The inside of the mesh, None when it is not closed."""
 
     @classmethod
     def of(cls, mesh: Mesh, offset: np.ndarray) -> BodyGeometry:
         vertices = np.asarray(mesh.vertices, np.float64) + offset
         lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        shared = merged(vertices, mesh.faces)
+        solid = Solid.of(shared)
         return cls(
             vertices=vertices,
             faces=np.asarray(mesh.faces, np.int64),
@@ -66,6 +74,8 @@ class BodyGeometry:
             center=(lo + hi) / 2,
             half=(hi - lo) / 2,
             hull=hull_points(vertices),
+            components=Components.of(shared, measured=solid is not None and solid.winding),
+            solid=solid,
         )
 
 

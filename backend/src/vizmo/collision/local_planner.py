@@ -7,7 +7,16 @@ difference for planar ones), joint values linearly (Euclidean distance). An edge
 n equal steps, n being the largest over the components of ceil(distance / (resolution x the
 component's maximum extent)): the diagonal of the position bounds, pi for a rotation, the
 diagonal of the joint ranges. ``resolution`` defaults to OMPL's 1 %. The n + 1 points, both
-ends included, are checked in one batch. Moving obstacles stand at rest.
+ends included, are checked; an edge is invalid at its first invalid point. Moving obstacles
+stand at rest.
+
+Early exit: the points are checked in rounds, each round the next points along every edge
+still open (valid so far), batched across edges, and an edge stops at its first invalid
+point. In order along the edge is the fewest checks that still give the exact first invalid
+point (every point before it has to be checked anyway; bisection order finds an invalid edge
+sooner but must then go back for them). While fewer edges than ``POINTS_PER_ROUND`` are open,
+each checks several points ahead in a round, keeping batches large at the cost of a few
+points checked past a first invalid one.
 """
 
 from __future__ import annotations
@@ -18,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from vizmo.collision.boxes import BoolArray
+from vizmo.collision.containment import ranges
 from vizmo.collision.validity import check_batch
 from vizmo.collision.world import CollisionWorld, Configs
 from vizmo.kinematics.rotations import (
@@ -31,6 +41,9 @@ from vizmo.model.dofs import DofKind, DofLayout, dof_layout
 
 RESOLUTION = 0.01
 POINTS_PER_BATCH = 65_536
+"""Points interpolated and checked in one call: bounds the memory of a round."""
+POINTS_PER_ROUND = 4096
+"""The fewest points a round checks while edges are open (see the module's docstring)."""
 
 
 def wrap_angle(angle: np.ndarray) -> FloatArray:
@@ -160,32 +173,34 @@ def check_edge(
 def check_edges(
     world: CollisionWorld, starts: Configs, goals: Configs, resolution: float = RESOLUTION
 ) -> EdgeValidity:
-    """E straight-line edges at once: ``starts`` and ``goals`` map robot index -> (E, D).
-
-    The interpolated points of many edges are checked together in batches.
-    """
+    """E straight-line edges at once: ``starts`` and ``goals`` map robot index -> (E, D)."""
     if set(starts) != set(goals):
         raise ValueError("starts and goals must give the same robots")
     a = {k: np.atleast_2d(np.asarray(q, np.float64)) for k, q in starts.items()}
     b = {k: np.atleast_2d(np.asarray(q, np.float64)) for k, q in goals.items()}
     layouts = {k: dof_layout(world.environment.robots[k], world.environment.boundary) for k in a}
     steps = segment_counts(world, a, b, resolution)
-    edges = len(steps)
-    first = np.full(edges, np.nan)
-    start = 0
-    while start < edges:
-        points = np.cumsum(steps[start:] + 1)
-        stop = start + max(1, int(np.searchsorted(points, POINTS_PER_BATCH, "right")))
-        n = steps[start:stop]
-        edge = np.repeat(np.arange(start, stop), n + 1)
-        offsets = np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
-        k = np.arange(len(edge)) - offsets
-        t = k / steps[edge]
-        configs = {r: interpolate(layouts[r], a[r][edge], b[r][edge], t) for r in a}
-        bad = ~check_batch(world, configs, names=False).valid
-        hit_edges, at = np.unique(edge[bad], return_index=True)
-        first[hit_edges] = t[np.flatnonzero(bad)[at]]
-        start = stop
+    first = np.full(len(steps), np.nan)
+    checked = np.zeros(len(steps), np.int64)  # points checked: all valid while the edge is open
+    open_edges = np.arange(len(steps))
+    while len(open_edges):
+        ahead = max(1, POINTS_PER_ROUND // len(open_edges))
+        counts = np.minimum(ahead, steps[open_edges] + 1 - checked[open_edges])
+        owner, k = ranges(checked[open_edges], counts)
+        edge = open_edges[owner]
+        bad = np.zeros(len(edge), dtype=bool)
+        for start in range(0, len(edge), POINTS_PER_BATCH):
+            part = edge[start : start + POINTS_PER_BATCH]
+            t = k[start : start + POINTS_PER_BATCH] / steps[part]
+            configs = {r: interpolate(layouts[r], a[r][part], b[r][part], t) for r in a}
+            bad[start : start + len(part)] = ~check_batch(world, configs, names=False).valid
+        # Within an edge the points run in order, so its first bad one is its first invalid.
+        hit, at = np.unique(edge[bad], return_index=True)
+        first[hit] = k[bad][at] / steps[hit]
+        checked[open_edges] += counts
+        open_edges = open_edges[
+            np.isnan(first[open_edges]) & (checked[open_edges] <= steps[open_edges])
+        ]
     valid = np.isnan(first)
     out: dict[int, FloatArray] = {}
     for r, start_r in a.items():

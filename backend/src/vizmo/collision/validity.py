@@ -5,13 +5,20 @@ Boundary rule: a robot is inside when every vertex of every one of its bodies is
 (tested on each mesh's convex hull, which is exact since box and sphere boundaries are
 convex); a 2D boundary bounds x and y only. Touching counts as colliding.
 
+Containment rule: a body (or a connected part of its mesh) wholly inside a closed body, an
+obstacle, another robot or another link, collides with it too, though fcl, for which meshes
+are surfaces, finds no touching triangles; so does a closed body wholly around another. Open
+meshes contain nothing (:mod:`vizmo.collision.containment`).
+
 Robots absent from the configurations take no part; moving obstacles stand at rest unless
 configurations pose them.
 
 A batch runs in two passes. The first answers valid or not with the least Python work per
 check: boxes cull in numpy, the static obstacles are one merged BVH, a body is posed only when
-a check needs it, and a configuration stops at its first collision. The second pass names the
-colliding pairs, for the invalid configurations only.
+a check needs it, and a configuration stops at its first collision; then the configurations
+still valid get the containment test, on the body pairs whose boxes the points fall in. The
+second pass names the colliding pairs, touching or contained, for the invalid configurations
+only.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ import numpy.typing as npt
 
 from vizmo.collision.boxes import (
     BoolArray,
+    OccupancyGrid,
     boxes_inside_boundary,
     boxes_overlap,
     inside_boundary,
@@ -60,7 +68,8 @@ class BatchValidity:
     """(N,) whether each configuration is valid."""
     collisions: list[list[Pair]] | None
     """Per configuration its colliding pairs (empty when valid), or None when not asked for.
-    Order: boundary, robot-obstacle, then body pairs (self, robot-robot, robot-moving)."""
+    Order: boundary, robot-obstacle, then body pairs (self, robot-robot, robot-moving); a
+    contained pair stands where a touching one would."""
 
 
 def check(world: CollisionWorld, robots: Configs, obstacles: Configs | None = None) -> Validity:
@@ -146,16 +155,60 @@ class _Chunk:
         active, static = self.active, self.world.static
         rows = np.flatnonzero(self.inside)
         robot = active.robot_bodies
-        tasks = [self.pair_tasks(rows)]
+        pairs = self.pair_tasks(rows)
+        near: tuple[Indices, Indices] = (rows[:0], robot[:0])
+        tasks = [pairs]
         if static.grid is not None:
-            near = static.grid.may_overlap(*self.robot_boxes(rows))
-            i, g = np.nonzero(near)
-            tasks.insert(0, (rows[i], robot[g], np.full(len(i), active.size, np.intp)))
-        objects = [*active.objects, static.merged]
-        hits = self._run(objects, tasks, first_only=True)
+            i, g = np.nonzero(static.grid.may_overlap(*self.robot_boxes(rows)))
+            near = (rows[i], robot[g])
+            tasks.insert(0, (*near, np.full(len(i), active.size, np.intp)))
+        config, x, y = (np.concatenate(column) for column in zip(*tasks, strict=True))
+        hits = self._run([*active.objects, static.merged], config, x, y, first_only=True)
         valid: BoolArray = np.array(self.inside)
-        valid[[i for i, _, _ in hits]] = False
+        valid[config[hits]] = False
+        if active.interiors.any_closed:
+            valid[self._containing(valid, near, pairs)] = False
         return valid
+
+    def _containing(
+        self, valid: BoolArray, near: tuple[Indices, Indices], pairs: tuple[Indices, ...]
+    ) -> Indices:
+        """The configurations still valid where a body lies inside another, among the robot
+        bodies near static obstacles (``near``: configuration, body) and the active body
+        ``pairs`` (configuration, x, y; tested both ways)."""
+        i, x, y = (column[valid[pairs[0]]] for column in pairs)
+        found = [(i, x, y), (i, y, x)]
+        grid = self.world.static.grid
+        if grid is not None:
+            i, g = (column[valid[near[0]]] for column in near)
+            found += self._static_candidates(grid, i, g)
+        config, x, y = (np.concatenate(column) for column in zip(*found, strict=True))
+        return config[self._inside(config, x, y)]
+
+    def _static_candidates(
+        self, grid: OccupancyGrid, i: Indices, g: Indices
+    ) -> list[tuple[Indices, Indices, Indices]]:
+        """(configuration, x, y) where body x may lie inside body y, for robot bodies (i, g)
+        and static bodies (``size`` + s): a point of x must lie in the box of y. The robot's
+        points are culled by the obstacles' grid; the boxes of closed robot bodies by the grid
+        of the obstacles' points, for the obstacle components whose volume fits in the largest
+        such box."""
+        interiors, static = self.active.interiors, self.world.static
+        k, points = interiors.world_points(g, self.transforms[i, g])
+        kept = np.flatnonzero(grid.occupied(points))
+        m, _, s = overlapping_pairs(points[kept, None], points[kept, None], static.lo, static.hi)
+        found = [(i[k[kept[m]]], g[k[kept[m]]], s + self.active.size)]
+        closed = interiors.solid[g] >= 0
+        capacity = np.prod(2 * self.active.half[g[closed]], axis=1).max(initial=-1.0)
+        fits = np.flatnonzero(static.point_volume <= capacity)
+        if static.point_grid is not None and len(fits):
+            i, g = i[closed], g[closed]
+            lo, hi = self.lo[i, g], self.hi[i, g]
+            kept = np.flatnonzero(static.point_grid.may_overlap(lo, hi))
+            points = static.points[fits]
+            m, _, q = overlapping_pairs(lo[kept, None], hi[kept, None], points, points)
+            found.append((i[kept[m]], static.point_owner[fits[q]] + self.active.size, g[kept[m]]))
+        return found
 
     def collisions(self, bad: Indices) -> list[list[Pair]]:
         """The named colliding pairs of every configuration of the chunk (empty when valid)."""
@@ -169,29 +222,70 @@ class _Chunk:
         robot = active.robot_bodies
         i, g, s = overlapping_pairs(*self.robot_boxes(bad), static.lo, static.hi)
         tasks = [(bad[i], robot[g], s + active.size), self.pair_tasks(bad)]
+        config, x, y = (np.concatenate(column) for column in zip(*tasks, strict=True))
+        hit = np.zeros(len(config), dtype=bool)
+        objects = [*active.objects, *static.objects]
+        hit[self._run(objects, config, x, y, first_only=False)] = True
+        if active.interiors.any_closed:
+            # The pairs fcl found apart, tested both ways: x inside y, then y inside x.
+            rest = np.flatnonzero(~hit)
+            ways = np.r_[x[rest], y[rest]], np.r_[y[rest], x[rest]]
+            inside = self._inside(np.tile(config[rest], 2), *ways)
+            hit[rest] = inside[: len(rest)] | inside[len(rest) :]
+        found = np.flatnonzero(hit)
+        found = found[np.argsort(config[found], kind="stable")]
         names = active.names + static.names
-        for i, x, y in self._run([*active.objects, *static.objects], tasks, first_only=False):
-            out[i].append((names[x], names[y]))
+        for i, a, b in zip(
+            config[found].tolist(), x[found].tolist(), y[found].tolist(), strict=True
+        ):
+            out[i].append((names[a], names[b]))
         return out
+
+    def _inside(self, config: Indices, x: Indices, y: Indices) -> BoolArray:
+        """(K,) whether body x of configuration ``config`` lies inside body y (indices below
+        ``active.size`` are active bodies, the rest static ``size + s``)."""
+        lo, hi = self._boxes(config, y)
+        return self.active.interiors.inside(
+            x, y, x_poses=self._poses(config, x), y_poses=self._poses(config, y), y_lo=lo, y_hi=hi
+        )
+
+    def _poses(self, config: Indices, body: Indices) -> FloatArray:
+        """(K, 4, 4) world transforms of active or static bodies in the given configurations."""
+        movable = self.active.size
+        out = np.empty((len(body), 4, 4))
+        moving = body < movable
+        out[moving] = self.transforms[config[moving], body[moving]]
+        out[~moving] = self.world.static.matrices[body[~moving] - movable]
+        return out
+
+    def _boxes(self, config: Indices, body: Indices) -> tuple[FloatArray, FloatArray]:
+        """(K, 3) world boxes of active or static bodies in the given configurations."""
+        movable, static = self.active.size, self.world.static
+        lo, hi = np.empty((len(body), 3)), np.empty((len(body), 3))
+        moving = body < movable
+        lo[moving] = self.lo[config[moving], body[moving]]
+        hi[moving] = self.hi[config[moving], body[moving]]
+        lo[~moving] = static.lo[body[~moving] - movable]
+        hi[~moving] = static.hi[body[~moving] - movable]
+        return lo, hi
 
     def _run(
         self,
         objects: list[fcl.CollisionObject],
-        tasks: list[tuple[Indices, Indices, Indices]],
+        config: Indices,
+        x: Indices,
+        y: Indices,
         *,
         first_only: bool,
-    ) -> list[tuple[int, int, int]]:
-        """Collide the pairs (i, x, y) of configuration i, objects x and y, in order of i (the
-        order of ``tasks`` within one i). Objects below ``active.size`` are posed for i first,
-        each once; the rest are static. ``first_only`` stops a configuration at its first hit.
-        Returns the colliding (i, x, y)."""
-        config = np.concatenate([t[0] for t in tasks])
+    ) -> Indices:
+        """Collide the pairs (config[k], x[k], y[k]) of configuration config, objects x and y,
+        in order of configuration (given order within one). Objects below ``active.size`` are
+        posed for the configuration first, each once; the rest are static. ``first_only`` stops
+        a configuration at its first hit. Returns the positions k that collide."""
         if len(config) == 0:
-            return []
+            return config[:0]
         order = np.argsort(config, kind="stable")
-        x = np.concatenate([t[1] for t in tasks])[order]
-        y = np.concatenate([t[2] for t in tasks])[order]
-        config = config[order]
+        x, y, config = x[order], y[order], config[order]
         movable = self.active.size
         # Each (configuration, movable body) pose gets a slot; only the poses used are made.
         kx = config * movable + x
@@ -204,11 +298,14 @@ class _Chunk:
         kx, ky = slot[kx], slot[ky]
         collide, request, result = fcl.collide, fcl.CollisionRequest(), fcl.CollisionResult()
         dead = -1
-        hits: list[tuple[int, int, int]] = []
+        hits: list[int] = []
+        positions = order.tolist()
         if movable == 1:
             # One rigid body against static obstacles: the tightest loop (the common case).
             first, last = objects[0], -1
-            for i, ka, b in zip(config.tolist(), kx.tolist(), y.tolist(), strict=True):
+            for k, i, ka, b in zip(
+                positions, config.tolist(), kx.tolist(), y.tolist(), strict=True
+            ):
                 if i == dead:
                     continue
                 if ka != last:
@@ -217,13 +314,19 @@ class _Chunk:
                     last = ka
                 if collide(first, objects[b], request, result):
                     result.contacts.clear()
-                    hits.append((i, 0, b))
+                    hits.append(k)
                     if first_only:
                         dead = i
-            return hits
+            return np.array(hits, np.intp)
         stamp = [-1] * movable
-        for i, a, b, ka, kb in zip(
-            config.tolist(), x.tolist(), y.tolist(), kx.tolist(), ky.tolist(), strict=True
+        for k, i, a, b, ka, kb in zip(
+            positions,
+            config.tolist(),
+            x.tolist(),
+            y.tolist(),
+            kx.tolist(),
+            ky.tolist(),
+            strict=True,
         ):
             if i == dead:
                 continue
@@ -239,7 +342,7 @@ class _Chunk:
                 stamp[b] = kb
             if collide(first, second, request, result):
                 result.contacts.clear()
-                hits.append((i, a, b))
+                hits.append(k)
                 if first_only:
                     dead = i
-        return hits
+        return np.array(hits, np.intp)

@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from vizmo.collision.boxes import OccupancyGrid, world_boxes
+from vizmo.collision.containment import Components, Interiors, Solid
 from vizmo.collision.geometry import BodyGeometry, GeometryCache, bvh_model
 from vizmo.kinematics.forward import KinematicTree
 from vizmo.kinematics.rotations import matrix_to_quaternion
@@ -46,6 +47,8 @@ class Mover:
     center: FloatArray
     half: FloatArray
     hulls: list[FloatArray]
+    components: list[Components]
+    solids: list[Solid | None]
     self_pairs: IntArray
     """(P, 2) geometry indices of the body pairs checked against each other."""
 
@@ -82,6 +85,8 @@ class Mover:
             center=np.array([g.center for _, g in kept]).reshape(-1, 3),
             half=np.array([g.half for _, g in kept]).reshape(-1, 3),
             hulls=[g.hull for _, g in kept],
+            components=[g.components for _, g in kept],
+            solids=[g.solid for _, g in kept],
             self_pairs=pairs,
         )
 
@@ -90,10 +95,20 @@ class Mover:
 class StaticScene:
     """The obstacles that do not move, each body placed once, and all of them merged into one
     BVH (the fastest single check). Triangle t of the merged model belongs to body
-    ``searchsorted(triangle_starts, t, "right") - 1``."""
+    ``searchsorted(triangle_starts, t, "right") - 1``. ``points`` are the bodies' component
+    points in world frame, with their body (``point_owner``), their component's volume and
+    a grid of them."""
 
     names: list[str]
     objects: list[fcl.CollisionObject]
+    matrices: FloatArray
+    """(S, 4, 4) where each body stands."""
+    components: list[Components]
+    solids: list[Solid | None]
+    points: FloatArray
+    point_owner: IntArray
+    point_volume: FloatArray
+    point_grid: OccupancyGrid | None
     lo: FloatArray
     hi: FloatArray
     merged: fcl.CollisionObject | None
@@ -102,9 +117,10 @@ class StaticScene:
 
     @classmethod
     def build(cls, parts: list[tuple[str, BodyGeometry, FloatArray]], margin: float) -> StaticScene:
-        vertices, faces, lo, hi, starts = [], [], [], [], [0]
+        vertices, faces, lo, hi, starts, points = [], [], [], [], [0], [np.zeros((0, 3))]
         offset = 0
         for _, geometry, matrix in parts:
+            points.append(geometry.components.points @ matrix[:3, :3].T + matrix[:3, 3])
             world = geometry.vertices @ matrix[:3, :3].T + matrix[:3, 3]
             vertices.append(world)
             faces.append(geometry.faces + offset)
@@ -112,6 +128,7 @@ class StaticScene:
             lo.append(world.min(axis=0) - margin)
             hi.append(world.max(axis=0) + margin)
             starts.append(starts[-1] + len(geometry.faces))
+        everywhere = np.concatenate(points)
         merged = (
             fcl.CollisionObject(bvh_model(np.concatenate(vertices), np.concatenate(faces)))
             if parts
@@ -120,6 +137,15 @@ class StaticScene:
         return cls(
             names=[name for name, _, _ in parts],
             objects=[fcl.CollisionObject(g.model, fcl_transform(m)) for _, g, m in parts],
+            matrices=np.array([m for _, _, m in parts]).reshape(-1, 4, 4),
+            components=[g.components for _, g, _ in parts],
+            solids=[g.solid for _, g, _ in parts],
+            points=everywhere,
+            point_owner=np.repeat(np.arange(len(parts)), [len(p) for p in points[1:]]),
+            point_volume=np.concatenate(
+                [np.zeros(0), *(g.components.volumes for _, g, _ in parts)]
+            ),
+            point_grid=OccupancyGrid.build(everywhere, everywhere) if parts else None,
             lo=np.array(lo).reshape(-1, 3),
             hi=np.array(hi).reshape(-1, 3),
             merged=merged,
@@ -217,7 +243,8 @@ class Batch:
 class ActiveSet:
     """The bodies one call moves, as one flat list: the given robots' geometries (robot order),
     then every moving obstacle's. ``pairs`` are the body pairs that can collide: each robot's
-    self-collision pairs, robots against each other, robots against moving obstacles."""
+    self-collision pairs, robots against each other, robots against moving obstacles.
+    ``interiors`` covers the active bodies, then the static ones (index ``size + s``)."""
 
     def __init__(self, world: CollisionWorld, batch: Batch) -> None:
         robots = sorted(batch.robots)
@@ -230,6 +257,10 @@ class ActiveSet:
         self.objects = [o for m, _, _ in self.movers for o in m.objects]
         self.names = [n for m, _, _ in self.movers for n in m.body_names]
         self.hulls = [h for m, _, _ in self.movers for h in m.hulls]
+        self.interiors = Interiors.of(
+            [c for m, _, _ in self.movers for c in m.components] + world.static.components,
+            [s for m, _, _ in self.movers for s in m.solids] + world.static.solids,
+        )
         self.center = np.concatenate([m.center for m, _, _ in self.movers] + [np.zeros((0, 3))])
         self.half = np.concatenate([m.half for m, _, _ in self.movers] + [np.zeros((0, 3))])
         self.robot_bodies = np.array([g for r in self.robot_ranges for g in r], np.int64)
