@@ -49,6 +49,11 @@ def same_rotation(p: np.ndarray, q: np.ndarray) -> bool:
     return bool(np.allclose(p, q, atol=1e-9) or np.allclose(p, -q, atol=1e-9))
 
 
+def same_angles(x: np.ndarray, a: np.ndarray) -> bool:
+    """Equal as angles: -pi and pi are one angle."""
+    return bool(np.allclose(np.angle(np.exp(1j * (x - a))), 0.0, atol=1e-7))
+
+
 @given(euler)
 def test_euler_matrix_is_rz_ry_rx(a: np.ndarray) -> None:
     assert np.allclose(euler_to_matrix(a), rz(a[2]) @ ry(a[1]) @ rx(a[0]))
@@ -56,7 +61,7 @@ def test_euler_matrix_is_rz_ry_rx(a: np.ndarray) -> None:
 
 @given(euler)
 def test_euler_matrix_euler(a: np.ndarray) -> None:
-    assert np.allclose(matrix_to_euler(euler_to_matrix(a)), a, atol=1e-7)
+    assert same_angles(matrix_to_euler(euler_to_matrix(a)), a)
 
 
 @given(euler)
@@ -65,7 +70,7 @@ def test_euler_quaternion_matrix_agree(a: np.ndarray) -> None:
     assert math.isclose(np.linalg.norm(q), 1.0)
     assert np.allclose(quaternion_to_matrix(q), euler_to_matrix(a))
     assert same_rotation(matrix_to_quaternion(euler_to_matrix(a)), q)
-    assert np.allclose(quaternion_to_euler(q), a, atol=1e-7)
+    assert same_angles(quaternion_to_euler(q), a)
 
 
 @given(axis, st.floats(0, math.pi, allow_nan=False))
