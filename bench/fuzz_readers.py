@@ -23,6 +23,8 @@ from hypothesis import HealthCheck, given, settings
 from tests.mutations import mutated
 from tests.samples_cfg import write_samples as write_cfg_samples
 from tests.samples_env import write_samples as write_env_samples
+from tests.samples_vizmo import write_samples as write_vizmo_samples
+from tests.samples_xml import write_samples as write_xml_samples
 from vizmo.errors import FormatError
 from vizmo.formats.registry import read
 
@@ -68,6 +70,8 @@ def main() -> int:
         samples = [
             *write_env_samples(Path(folder) / "env"),
             *write_cfg_samples(Path(folder) / "cfg"),
+            *write_xml_samples(Path(folder) / "xml"),
+            *write_vizmo_samples(Path(folder) / "vizmo"),
         ]
         for sample in samples:
             ok, refused, crashes = fuzz(sample, args.examples, deadline)

@@ -206,3 +206,29 @@ def test_convert_ompl_path_writes_angles_as_fractions_of_pi(tmp_path: Path) -> N
     assert last == [0, 1.5, 2, 0.5]
     (info,) = documents("info", tmp_path / "vizmo.path")
     assert info["configurations"] == 2
+
+
+def test_info_and_convert_vizmo_files(tmp_path: Path) -> None:
+    from tests.samples_vizmo import write_samples
+
+    samples = {p.name: p for p in write_samples(tmp_path)}
+    kinds = [d["kind"] for d in documents("info", *samples.values())]
+    assert sorted(set(kinds)) == ["camera", "regions", "replay", "skeleton", "sketch"]
+    documents("convert", samples["user.regions"], tmp_path / "copy.regions")
+    (copy,) = documents("info", tmp_path / "copy.regions")
+    (original,) = documents("info", samples["user.regions"])
+    assert copy["regions"] == original["regions"] == 4
+    documents("convert", samples["legacy.vd"], tmp_path / "copy.vd")
+    lines = (tmp_path / "copy.vd").read_text().splitlines()
+    # Still without robot indices, so the angles keep their unit (fractions of a turn).
+    assert [float(v) for v in lines[0].split()[1:]] == [-4.5, -4.5, 0.25]
+    refused = vizmo("convert", samples["sketch.pathmap"], tmp_path / "one.userpath")
+    assert refused.returncode == 2 and "one path" in refused.stderr
+
+
+def test_info_of_xml_problems(tmp_path: Path) -> None:
+    from tests.samples_xml import write_samples
+
+    found = documents("info", *write_samples(tmp_path))
+    assert [d["kind"] for d in found] == ["problem", "problem", "environment"]
+    assert found[0]["labels"] == ["arm", "box", "snake"] and found[0]["robots"] == 3

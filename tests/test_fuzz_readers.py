@@ -13,13 +13,20 @@ from hypothesis import HealthCheck, given, settings
 from tests.mutations import mutated
 from tests.samples_cfg import write_samples as write_cfg_samples
 from tests.samples_env import write_samples as write_env_samples
+from tests.samples_vizmo import write_samples as write_vizmo_samples
+from tests.samples_xml import write_samples as write_xml_samples
 from vizmo.errors import FormatError
 from vizmo.formats.registry import read
 
 # Written at collection, once per test process (xdist workers each get their own copy).
 SAMPLES = Path(tempfile.mkdtemp(prefix="vizmo-fuzz-"))
 atexit.register(shutil.rmtree, SAMPLES, ignore_errors=True)
-SAMPLE_FILES = [*write_env_samples(SAMPLES / "env"), *write_cfg_samples(SAMPLES / "cfg")]
+SAMPLE_FILES = [
+    *write_env_samples(SAMPLES / "env"),
+    *write_cfg_samples(SAMPLES / "cfg"),
+    *write_xml_samples(SAMPLES / "xml"),
+    *write_vizmo_samples(SAMPLES / "vizmo"),
+]
 
 
 def _name(sample: Path) -> str:

@@ -117,6 +117,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         print(f"{error.filename or 'vizmo'}: {error.strerror or error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as error:  # a bug, not bad input: say so in one line, exit 1
+        print(f"vizmo: internal error: {type(error).__name__}: {error}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

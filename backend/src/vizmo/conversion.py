@@ -13,18 +13,42 @@ from pathlib import Path as FilePath
 from typing import Any
 
 from vizmo.errors import FormatError
-from vizmo.formats import env, graphml, mesh, ompl_path, ompl_problem, path, query, roadmap
+from vizmo.formats import (
+    camera,
+    env,
+    graphml,
+    mesh,
+    ompl_path,
+    ompl_problem,
+    path,
+    query,
+    regions,
+    replay,
+    roadmap,
+    skeleton,
+    sketches,
+)
 from vizmo.formats.registry import (
     FileKind,
     extension,
     is_ompl_path,
     kind_of,
+    read,
     read_environment,
     read_path,
     read_roadmap,
 )
 from vizmo.formats.textio import read_text
-from vizmo.model import Environment, EnvironmentVariant, PathVariant
+from vizmo.model import (
+    CameraView,
+    Environment,
+    EnvironmentVariant,
+    PathVariant,
+    RegionSet,
+    Replay,
+    Skeleton,
+    SketchSet,
+)
 
 
 @dataclass(frozen=True)
@@ -125,6 +149,26 @@ def _query_to_query(request: Request) -> list[str]:
     return [request.target]
 
 
+def _rewrite(request: Request) -> list[str]:
+    """Vizmo's own small formats: read and written again (``.pathmap`` <-> ``.userpath``, a
+    pre-2012 ``.vd`` with robot indices, a file tidied into the canonical layout)."""
+    model = read(request.source, environment=request.context)
+    if isinstance(model, Replay):
+        # Without an environment the angles cannot change units: keep the file's convention.
+        indexed = model.indexed if request.context is None else True
+        replay.write(model, request.target, environment=request.context, indexed=indexed)
+    elif isinstance(model, RegionSet):
+        regions.write(model, request.target)
+    elif isinstance(model, SketchSet):
+        sketches.write(model, request.target)
+    elif isinstance(model, CameraView):
+        camera.write(model, request.target)
+    else:
+        assert isinstance(model, Skeleton)
+        skeleton.write(model, request.target)
+    return [request.target]
+
+
 CONVERTERS: dict[tuple[FileKind, FileKind], Callable[[Request], list[str]]] = {
     (FileKind.PROBLEM, FileKind.ENVIRONMENT): _problem_to_env,
     (FileKind.ENVIRONMENT, FileKind.PROBLEM): _env_to_problem,
@@ -133,6 +177,16 @@ CONVERTERS: dict[tuple[FileKind, FileKind], Callable[[Request], list[str]]] = {
     (FileKind.ROADMAP, FileKind.ROADMAP): _map_to_map,
     (FileKind.PATH, FileKind.PATH): _path_to_path,
     (FileKind.QUERY, FileKind.QUERY): _query_to_query,
+    **{
+        (kind, kind): _rewrite
+        for kind in (
+            FileKind.REPLAY,
+            FileKind.REGIONS,
+            FileKind.SKETCH,
+            FileKind.CAMERA,
+            FileKind.SKELETON,
+        )
+    },
 }
 
 

@@ -630,6 +630,18 @@ def loads(
     return environment
 
 
+def loads_robot(text: str, file: str | None = None, folder: str | None = None) -> Environment:
+    """An environment holding the one robot of open-ppl's ``.robot`` text: an ``Active``
+    block without the word ``Active`` (body count, bodies, connections)."""
+    reader = _Reader(text, file)
+    robot = reader.active(nonholonomic=False)
+    if not reader.stream.at_end:
+        raise reader.stream.error("unexpected token after the robot", "end of file")
+    environment = Environment(multibodies=[robot], folder=folder)
+    environment._mesh_sources = {name: (file, line) for name, line in reader.sources.items()}
+    return environment
+
+
 def read(path: str | os.PathLike[str], load_geometry: bool = True) -> Environment:
     name = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(name))
@@ -798,7 +810,12 @@ def _obstacle(multibody: MultiBody, index: int, current: bool) -> list[str]:
 
 
 def _robot(multibody: MultiBody, current: bool) -> list[str]:
-    lines = [*_moving(multibody), "Active", str(len(multibody.bodies))]
+    return [*_moving(multibody), "Active", *_active_block(multibody, current)]
+
+
+def _active_block(multibody: MultiBody, current: bool) -> list[str]:
+    """A robot's lines after its ``Active`` keyword."""
+    lines = [str(len(multibody.bodies))]
     in_force = None
     for index, body in enumerate(multibody.bodies):
         if not current:
@@ -900,6 +917,13 @@ def dumps(
     if variant is EnvironmentVariant.PLUM:
         return _plum(environment)
     return _boundary_era(environment, variant)
+
+
+def dumps_robot(robot: MultiBody) -> str:
+    """The ``.robot`` text of a robot (the current era's Active block without ``Active``)."""
+    if not robot.is_robot or robot.moving:
+        raise ValueError("a .robot file holds one active multibody that is not marked moving")
+    return "\n".join(_active_block(robot, current=True)) + "\n"
 
 
 def write(

@@ -7,11 +7,53 @@ from enum import StrEnum
 from pathlib import Path as FilePath
 
 from vizmo.errors import FormatError
-from vizmo.formats import env, graphml, mesh, ompl_path, ompl_problem, path, query, roadmap, urdf
+from vizmo.formats import (
+    camera,
+    env,
+    graphml,
+    mesh,
+    ompl_path,
+    ompl_problem,
+    path,
+    problem_xml,
+    query,
+    regions,
+    replay,
+    roadmap,
+    skeleton,
+    sketches,
+    urdf,
+)
 from vizmo.formats.textio import read_text
-from vizmo.model import Environment, Mesh, Path, Problem, QuerySet, Roadmap
+from vizmo.model import (
+    CameraView,
+    Environment,
+    Mesh,
+    Path,
+    Problem,
+    QuerySet,
+    RegionSet,
+    Replay,
+    Roadmap,
+    Skeleton,
+    SketchSet,
+    XmlProblem,
+)
 
-Model = Environment | Mesh | Roadmap | Path | QuerySet | Problem
+Model = (
+    Environment
+    | Mesh
+    | Roadmap
+    | Path
+    | QuerySet
+    | Problem
+    | XmlProblem
+    | Replay
+    | RegionSet
+    | SketchSet
+    | CameraView
+    | Skeleton
+)
 
 
 class FileKind(StrEnum):
@@ -21,17 +63,30 @@ class FileKind(StrEnum):
     PATH = "path"
     QUERY = "query"
     PROBLEM = "problem"
+    REPLAY = "replay"
+    REGIONS = "regions"
+    SKETCH = "sketch"
+    CAMERA = "camera"
+    SKELETON = "skeleton"
 
 
 _BY_EXTENSION = {
     ".env": FileKind.ENVIRONMENT,
     ".urdf": FileKind.ENVIRONMENT,
+    ".robot": FileKind.ENVIRONMENT,
     ".map": FileKind.ROADMAP,
     ".cfgmap": FileKind.ROADMAP,
     ".graphml": FileKind.ROADMAP,
     ".path": FileKind.PATH,
     ".query": FileKind.QUERY,
     ".cfg": FileKind.PROBLEM,
+    ".xml": FileKind.PROBLEM,
+    ".vd": FileKind.REPLAY,
+    ".regions": FileKind.REGIONS,
+    ".pathmap": FileKind.SKETCH,
+    ".userpath": FileKind.SKETCH,
+    ".camera": FileKind.CAMERA,
+    ".graph": FileKind.SKELETON,
 }
 
 
@@ -59,8 +114,13 @@ def is_ompl_path(text: str) -> bool:
 
 
 def read_environment(name: str | os.PathLike[str], load_geometry: bool = True) -> Environment:
-    """An environment from a ``.env``, a URDF robot or an OMPL.app problem ``.cfg``."""
+    """An environment from a ``.env``, a robot (URDF or ``.robot``), or a problem (an OMPL.app
+    ``.cfg`` or a Vizmo/open-ppl XML problem)."""
     ext = extension(name)
+    if ext == ".xml":
+        return problem_xml.read(name, load_geometry=load_geometry).environment
+    if ext == ".robot":
+        return problem_xml.read_robot_environment(name, load_geometry=load_geometry)
     if ext == ".cfg":
         environment, _ = ompl_problem.problem_to_environment(ompl_problem.read(name))
         if load_geometry:
@@ -102,4 +162,16 @@ def read(name: str | os.PathLike[str], environment: Environment | None = None) -
         return read_path(name, environment)
     if kind is FileKind.QUERY:
         return query.read(name, environment=environment)
+    if kind is FileKind.REPLAY:
+        return replay.read(name, environment=environment)
+    if kind is FileKind.REGIONS:
+        return regions.read(name)
+    if kind is FileKind.SKETCH:
+        return sketches.read(name)
+    if kind is FileKind.CAMERA:
+        return camera.read(name)
+    if kind is FileKind.SKELETON:
+        return skeleton.read(name)
+    if extension(name) == ".xml":
+        return problem_xml.read(name)
     return ompl_problem.read(name)
