@@ -8,8 +8,12 @@ swaps, hostile numbers (huge counts, NaN, infinities, negative indices) and bina
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from vizmo.errors import FormatError
 
 HOSTILE_TOKENS = [
     "",
@@ -90,3 +94,26 @@ def _one_mutation(draw: st.DrawFn, data: bytes) -> bytes:
         return data[:start] + token + data[end:]
     junk = draw(st.binary(min_size=1, max_size=16))
     return data[:start] + junk + data[start:]
+
+
+def assert_only_format_errors(
+    read: Callable[[bytes], object], sample: bytes, name: str | None, examples: int
+) -> None:
+    """Mutate ``sample`` ``examples`` times: ``read`` must read each mutant or raise a
+    FormatError that names a file (``name``, when given)."""
+
+    @settings(
+        max_examples=examples,
+        deadline=None,
+        database=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    )
+    @given(mutated(sample))
+    def check(data: bytes) -> None:
+        try:
+            read(data)
+        except FormatError as error:
+            assert error.file is not None and str(error).startswith(error.file)
+            assert name is None or error.file == name
+
+    check()

@@ -5,9 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import pytest
-from hypothesis import HealthCheck, given, settings
 
-from tests.mutations import mutated
+from tests.mutations import assert_only_format_errors
 from tests.samples_cfg import SAMPLES, planar_environment
 from vizmo.errors import FormatError
 from vizmo.formats import graphml, ompl_path, ompl_problem, path, query, roadmap
@@ -46,21 +45,9 @@ def test_mutants_raise_only_format_errors(name: str, with_environment: bool) -> 
     environment = planar_environment(robots=2) if with_environment else None
     reader(SAMPLES[name].encode(), name, None)
 
-    @settings(
-        max_examples=150,
-        deadline=None,
-        database=None,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    assert_only_format_errors(
+        lambda data: reader(data, name, environment), SAMPLES[name].encode(), name, 150
     )
-    @given(mutated(SAMPLES[name].encode()))
-    def check(data: bytes) -> None:
-        try:
-            reader(data, name, environment)
-        except FormatError as error:
-            assert error.file == name
-            assert str(error).startswith(name)
-
-    check()
 
 
 @pytest.mark.parametrize(

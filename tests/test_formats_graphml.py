@@ -67,13 +67,13 @@ def test_env_file_is_escaped() -> None:
             '<?xml version="1.0"?>\n<!DOCTYPE g [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
             "<graphml>&x;</graphml>",
             "DTDs and entities are not allowed",
-            None,
+            2,
         ),
         (
             '<!DOCTYPE l [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;">]>'
             "<graphml>&b;</graphml>",
             "DTDs and entities are not allowed",
-            None,
+            1,
         ),
         ('<graphml><graph>\n<node id="a">\n</graph>', "bad XML", 3),
         ("<graph/>", "not GraphML", 1),

@@ -5,9 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import pytest
-from hypothesis import HealthCheck, given, settings
 
-from tests.mutations import mutated
+from tests.mutations import assert_only_format_errors
 from tests.samples_cfg import planar_environment
 from tests.samples_vizmo import SAMPLES
 from vizmo.errors import FormatError
@@ -44,21 +43,9 @@ def test_mutants_raise_only_format_errors(name: str, with_environment: bool) -> 
     environment = planar_environment(robots=2) if with_environment else None
     _read(name, SAMPLES[name].encode(), environment)
 
-    @settings(
-        max_examples=300,
-        deadline=None,
-        database=None,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    assert_only_format_errors(
+        lambda data: _read(name, data, environment), SAMPLES[name].encode(), name, 300
     )
-    @given(mutated(SAMPLES[name].encode()))
-    def check(data: bytes) -> None:
-        try:
-            _read(name, data, environment)
-        except FormatError as error:
-            assert error.file == name
-            assert str(error).startswith(name)
-
-    check()
 
 
 @pytest.mark.parametrize(

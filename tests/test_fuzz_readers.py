@@ -8,14 +8,12 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
 
-from tests.mutations import mutated
+from tests.mutations import assert_only_format_errors
 from tests.samples_cfg import write_samples as write_cfg_samples
 from tests.samples_env import write_samples as write_env_samples
 from tests.samples_vizmo import write_samples as write_vizmo_samples
 from tests.samples_xml import write_samples as write_xml_samples
-from vizmo.errors import FormatError
 from vizmo.formats.registry import read
 
 # Written at collection, once per test process (xdist workers each get their own copy).
@@ -39,25 +37,11 @@ def test_sample_reads(sample: Path) -> None:
 
 
 @pytest.mark.parametrize("sample", SAMPLE_FILES, ids=_name)
-def test_mutated_sample_raises_only_format_error(
-    sample: Path, tmp_path_factory: pytest.TempPathFactory
-) -> None:
-    original = sample.read_bytes()
+def test_mutated_sample_raises_only_format_error(sample: Path) -> None:
     target = sample.with_name("mutant-" + sample.name)
 
-    @settings(
-        max_examples=1500,
-        deadline=None,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-        database=None,
-    )
-    @given(mutated(original))
-    def check(data: bytes) -> None:
+    def read_mutant(data: bytes) -> object:
         target.write_bytes(data)
-        try:
-            read(target)
-        except FormatError as error:
-            assert error.file is not None
-            assert str(error)
+        return read(target)
 
-    check()
+    assert_only_format_errors(read_mutant, sample.read_bytes(), None, 1500)

@@ -21,35 +21,17 @@ from typing import Any
 from xml.sax.saxutils import escape
 
 import numpy as np
-from lxml import etree
 
 from vizmo.errors import FormatError
 from vizmo.formats.textio import decode, read_text, write_text_atomic
 from vizmo.formats.tokens import is_number
+from vizmo.formats.xmltext import local_name, parse_xml
 from vizmo.model import Roadmap
 from vizmo.model.arrays import FloatArray
 
 NAMESPACE = "http://graphml.graphdrawing.org/xmlns"
-_DECLARATION = re.compile(r"^\s*<\?xml[^>]*\?>")
 _NODE_ID = re.compile(r"n?(\d{1,15})")
 _CFG_NAMES = ("cfg", "coords")
-
-
-def _parser() -> Any:
-    return etree.XMLParser(
-        resolve_entities=False,
-        no_network=True,
-        load_dtd=False,
-        dtd_validation=False,
-        huge_tree=False,
-        remove_comments=True,
-        remove_pis=True,
-    )
-
-
-def _local(element: Any) -> str:
-    tag = element.tag
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
 
 
 @dataclass
@@ -80,7 +62,7 @@ def _data(element: Any, keys: dict[str, str]) -> dict[str, tuple[Any, str]]:
     """The ``<data>`` children by attribute name: name -> (element, text)."""
     found: dict[str, tuple[Any, str]] = {}
     for child in element:
-        if _local(child) == "data":
+        if local_name(child) == "data":
             name = keys.get(child.get("key", ""), child.get("key", ""))
             found[name] = (child, "".join(child.itertext()))
     return found
@@ -88,22 +70,14 @@ def _data(element: Any, keys: dict[str, str]) -> dict[str, tuple[Any, str]]:
 
 def _root(data: bytes | str, file: str | None) -> Any:
     text = data if isinstance(data, str) else decode(data, file)
-    if "<!DOCTYPE" in text or "<!ENTITY" in text:
+    root = parse_xml(text, file)
+    if local_name(root) != "graphml":
         raise FormatError(
-            "DTDs and entities are not allowed", file=file, expected="GraphML", found="<!DOCTYPE"
-        )
-    try:
-        root = etree.fromstring(_DECLARATION.sub("", text, count=1), _parser())
-    except etree.XMLSyntaxError as error:
-        line = error.position[0] if error.position else None
-        raise FormatError(
-            "bad XML", file=file, line=line, expected="well-formed XML", found=str(error.msg)
-        ) from None
-    except ValueError as error:
-        raise FormatError("bad XML", file=file, expected="XML text", found=str(error)) from None
-    if _local(root) != "graphml":
-        raise FormatError(
-            "not GraphML", file=file, line=root.sourceline, expected="<graphml>", found=_local(root)
+            "not GraphML",
+            file=file,
+            line=root.sourceline,
+            expected="<graphml>",
+            found=local_name(root),
         )
     return root
 
@@ -112,14 +86,14 @@ def loads(data: bytes | str, file: str | None = None) -> Roadmap:
     reader = _Reader(file)
     root = _root(data, file)
     keys = {
-        k.get("id", ""): k.get("attr.name", k.get("id", "")) for k in root if _local(k) == "key"
+        k.get("id", ""): k.get("attr.name", k.get("id", "")) for k in root if local_name(k) == "key"
     }
-    graph = next((g for g in root if _local(g) == "graph"), None)
+    graph = next((g for g in root if local_name(g) == "graph"), None)
     if graph is None:
         raise reader.error(root, "no graph", "<graph>", "end of document")
     undirected = graph.get("edgedefault", "directed") == "undirected"
     attributes = _data(graph, keys)
-    nodes = [e for e in graph if _local(e) == "node"]
+    nodes = [e for e in graph if local_name(e) == "node"]
     names = [n.get("id") for n in nodes]
     row_of: dict[str, int] = {}
     for row, (node, name) in enumerate(zip(nodes, names, strict=True)):
@@ -202,7 +176,7 @@ def _edges(
     planners: list[int] = []
     counts: list[int] = []
     inner: list[float] = []
-    for edge in (e for e in graph if _local(e) == "edge"):
+    for edge in (e for e in graph if local_name(e) == "edge"):
         ends = []
         for end in ("source", "target"):
             name = edge.get(end)

@@ -49,6 +49,7 @@ from vizmo.formats.mesh import is_mesh_file
 from vizmo.formats.numbers import DEGREE, PI, fmt
 from vizmo.formats.textio import read_text, write_text_atomic
 from vizmo.formats.tokens import is_number
+from vizmo.formats.xmltext import parse_xml
 from vizmo.model import (
     BaseMotion,
     BaseType,
@@ -69,7 +70,6 @@ from vizmo.model import (
 )
 from vizmo.model.environment import Range
 
-_DECLARATION = re.compile(r"^\s*<\?xml[^>]*\?>")
 _SEED = re.compile(r"[+-]?[0-9]{1,19}")
 _INDEX = re.compile(r"[0-9]{1,9}")
 _SOLVER_ATTRIBUTES = ("mpStrategyLabel", "seed", "baseFilename")
@@ -83,18 +83,6 @@ _BAKED = "#"
 """Mesh names holding this are built in memory (URDF primitives), not files."""
 
 # ----------------------------------------------------------------------------- reading
-
-
-def _parser() -> Any:
-    return etree.XMLParser(
-        resolve_entities=False,
-        no_network=True,
-        load_dtd=False,
-        dtd_validation=False,
-        huge_tree=False,
-        remove_comments=True,
-        remove_pis=True,
-    )
 
 
 def _name(element: Any) -> str:
@@ -118,26 +106,7 @@ class _Document:
 
     @classmethod
     def load(cls, file: str) -> _Document:
-        text = read_text(file)
-        for marker in ("<!DOCTYPE", "<!ENTITY"):
-            at = text.find(marker)
-            if at >= 0:
-                raise FormatError(
-                    "DTDs and entities are not allowed",
-                    file=file,
-                    line=text.count("\n", 0, at) + 1,
-                    found=marker,
-                )
-        try:
-            root = etree.fromstring(_DECLARATION.sub("", text, count=1), _parser())
-        except etree.XMLSyntaxError as error:
-            line = error.position[0] if error.position else None
-            raise FormatError(
-                "bad XML", file=file, line=line, expected="well-formed XML", found=str(error.msg)
-            ) from None
-        except ValueError as error:
-            raise FormatError("bad XML", file=file, expected="XML text", found=str(error)) from None
-        return cls(file, root)
+        return cls(file, parse_xml(read_text(file), file))
 
     def error(
         self, element: Any, message: str, expected: str | None = None, found: str | None = None

@@ -28,7 +28,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from vizmo.errors import FormatError
-from vizmo.formats.cfg import CfgLineReader, CfgUnits, detect_indexed, format_cfgs, token_lines
+from vizmo.formats.cfg import (
+    CfgLineReader,
+    CfgUnits,
+    detect_indexed,
+    format_cfgs,
+    token_error,
+    token_lines,
+)
 from vizmo.formats.regions import format_region, parse_region
 from vizmo.formats.textio import read_text, write_text_atomic
 from vizmo.formats.tokens import Token, TokenStream
@@ -50,17 +57,6 @@ class _Line:
     region: Region | None = None
 
 
-def _error(token: Token, message: str, expected: str, file: str | None) -> FormatError:
-    return FormatError(
-        message,
-        file=file,
-        line=token.line,
-        column=token.column,
-        expected=expected,
-        found=token.text,
-    )
-
-
 def _parse_line(tokens: list[Token], raw: str, file: str | None) -> _Line | None:
     word, args = tokens[0], tokens[1:]
     if word.text.lower() == IGNORED.lower():
@@ -68,7 +64,7 @@ def _parse_line(tokens: list[Token], raw: str, file: str | None) -> _Line | None
     op = _OPS.get(word.text.lower())
     if op is None:
         commands = ", ".join(op.value for op in ReplayOp)
-        raise _error(word, "unknown debug command", f"one of {commands}", file)
+        raise token_error(word, "unknown debug command", f"one of {commands}", file)
     line = _Line(op, word, [])
     if op is ReplayOp.COMMENT:
         line.text = raw[word.column - 1 + len(word.text) :].strip()
@@ -80,16 +76,18 @@ def _parse_line(tokens: list[Token], raw: str, file: str | None) -> _Line | None
     elif op in CFG_COUNTS:
         if op is ReplayOp.ADD_TEMP_CFG:
             if len(args) < 2 or args[-1].text not in ("0", "1"):
-                raise _error(args[-1] if args else word, "bad validity", "a cfg then 0 or 1", file)
+                raise token_error(
+                    args[-1] if args else word, "bad validity", "a cfg then 0 or 1", file
+                )
             line.valid = args.pop().text == "1"
         count = CFG_COUNTS[op]
         if not args or len(args) % count:
             found = args[-1] if args else word
-            raise _error(found, "configurations of unequal width", f"{count} cfgs", file)
+            raise token_error(found, "configurations of unequal width", f"{count} cfgs", file)
         width = len(args) // count
         line.groups = [args[i * width : (i + 1) * width] for i in range(count)]
     elif args:
-        raise _error(args[0], "unexpected token", f"nothing after {op.value}", file)
+        raise token_error(args[0], "unexpected token", f"nothing after {op.value}", file)
     return line
 
 
@@ -109,7 +107,7 @@ def loads(text: str, file: str | None = None, environment: Environment | None = 
         robot = cfgs[0].robot if cfgs else 0
         for group, cfg in zip(line.groups, cfgs, strict=True):
             if cfg.robot != robot:
-                raise _error(group[0], "an edge between robots", f"robot {robot}", file)
+                raise token_error(group[0], "an edge between robots", f"robot {robot}", file)
         values = units.to_model([c.values for c in cfgs], robot, indexed) if cfgs else None
         commands.append(
             ReplayCommand(
