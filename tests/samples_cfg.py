@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pathlib
 
+from tests.sample_files import write_texts
 from vizmo.model import (
     BaseMotion,
     BaseType,
@@ -279,13 +280,7 @@ SAMPLES: dict[str, str] = {
 
 def write_samples(folder: pathlib.Path) -> list[pathlib.Path]:
     """One valid file of each format and variant, written into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, text in SAMPLES.items():
-        target = folder / name
-        target.write_text(text, encoding="utf-8")
-        paths.append(target)
-    return paths
+    return write_texts(folder, SAMPLES)
 
 
 def rigid_robot(base: BaseType) -> MultiBody:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tests.sample_files import write_texts
 from vizmo.formats.mesh import save_mesh
 from vizmo.model import Mesh
 
@@ -336,11 +337,7 @@ def write_samples(folder: Path) -> list[Path]:
         "zup.dae": ZUP_DAE,
         "two_link.urdf": TWO_LINK_URDF,
     }
-    paths = []
-    for name, text in texts.items():
-        path = folder / name
-        path.write_text(text)
-        paths.append(path)
+    paths = write_texts(folder, texts)
     for suffix in TRIMESH_FORMATS:
         path = folder / f"box{suffix}"
         save_mesh(BOX, path)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import pathlib
 
+from tests.sample_files import write_texts
+
 DEBUG_VD = """\
 AddNode    0 -4.5 -4.5 0
 AddNode    0 4.5 -4.5 0.5
@@ -104,10 +106,4 @@ SAMPLES: dict[str, str] = {
 
 def write_samples(folder: pathlib.Path) -> list[pathlib.Path]:
     """One valid file of each Vizmo-specific format, written into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, text in SAMPLES.items():
-        target = folder / name
-        target.write_text(text, encoding="utf-8")
-        paths.append(target)
-    return paths
+    return write_texts(folder, SAMPLES)

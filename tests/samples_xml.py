@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import pathlib
 
+from tests.sample_files import write_texts
 from tests.samples_env import LINK_OBJ, PLATE, THESIS_CUBE
 
 ARM_ROBOT = """\
@@ -130,8 +131,5 @@ SAMPLES = {
 def write_samples(folder: pathlib.Path) -> list[pathlib.Path]:
     """Both problems (with the files they name) and the ``.robot`` file; returns the
     problems and the ``.robot``."""
-    for name, text in SAMPLES.items():
-        target = folder / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(text, encoding="utf-8")
+    write_texts(folder, SAMPLES)
     return [folder / "openppl.xml", folder / "vizmo.xml", folder / "robots" / "arm.robot"]
