@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat backend/pyproject.toml | sha1sum | cut -c1-12)
 DATA ?= data
 
-.PHONY: install run test lint typecheck pytest bench fuzz clean
+.PHONY: install system-deps run test lint typecheck pytest schema schema-check bench fuzz clean
 
 $(STAMP): backend/pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || \
@@ -17,10 +17,39 @@ $(STAMP): backend/pyproject.toml
 
 install: $(STAMP)
 
+# Debian packages of the servers the tests start for real (tests/servers.py): PostgreSQL, Redis.
+# A no-op when they are present. The tests start private servers on free ports and never use the
+# packages' own services, so those are kept from starting during the install (a policy-rc.d that
+# says no, as in Docker builds, added only for the install when the machine has none): starting
+# them fails without an init system or with port 5432 taken, and that would fail the install.
+SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
+NO_SERVICES := /usr/sbin/policy-rc.d
+system-deps:
+	@missing=""; \
+	ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || missing="$$missing postgresql"; \
+	command -v redis-server >/dev/null 2>&1 || missing="$$missing redis-server"; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  added=""; \
+	  if [ ! -e $(NO_SERVICES) ]; then \
+	    printf '#!/bin/sh\nexit 101\n' | $(SUDO) tee $(NO_SERVICES) >/dev/null && \
+	      $(SUDO) chmod 755 $(NO_SERVICES) && added=1; \
+	  fi; \
+	  $(SUDO) apt-get update && \
+	    $(SUDO) env DEBIAN_FRONTEND=noninteractive \
+	      apt-get install -y --no-install-recommends $$missing; \
+	  status=$$?; \
+	  if [ -n "$$added" ]; then $(SUDO) rm -f $(NO_SERVICES); fi; \
+	  exit $$status; \
+	fi
+
+# The app on http://127.0.0.1:8000 with the embedded default: SQLite in $(DATA)/, no other
+# service. The first start creates the user admin (password: VIZMO_ADMIN_PASSWORD, or a random
+# one printed once) and the demo workspaces.
+HOST ?= 127.0.0.1
+PORT ?= 8000
 run: install
-	$(BIN)/vizmo demo $(DATA)/demo
-	$(BIN)/vizmo info $(DATA)/demo/*/*.env $(DATA)/demo/*/*.query $(DATA)/demo/*/*.g
-	$(BIN)/vizmo check $(DATA)/demo/narrow/narrow.env --query $(DATA)/demo/narrow/narrow.query
+	$(BIN)/vizmo serve --host $(HOST) --port $(PORT) --data $(DATA)
 
 lint: install
 	$(BIN)/ruff check backend tests bench
@@ -29,10 +58,10 @@ lint: install
 typecheck: install
 	$(BIN)/mypy
 
-pytest: install
+pytest: install system-deps
 	$(BIN)/pytest -n auto
 
-test: lint typecheck pytest
+test: lint typecheck pytest schema-check
 
 bench: install
 	for script in bench/bench_*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
@@ -40,5 +69,35 @@ bench: install
 fuzz: install
 	$(BIN)/python bench/fuzz_readers.py
 
+# shared-schema/ (see its README): files generated from the pydantic models, then the
+# TypeScript types generated from its openapi.json. npm installs only the tools pinned by its
+# package-lock.json, once per lock (a stamp), and runs no install scripts.
+SCHEMA := shared-schema
+NPM_STAMP := $(SCHEMA)/node_modules/.installed-$(shell sha1sum $(SCHEMA)/package-lock.json 2>/dev/null | cut -c1-12)
+NODE_BIN := $(SCHEMA)/node_modules/.bin
+
+$(NPM_STAMP): $(SCHEMA)/package.json $(SCHEMA)/package-lock.json
+	cd $(SCHEMA) && npm ci --no-audit --no-fund --ignore-scripts
+	rm -f $(SCHEMA)/node_modules/.installed-* && touch $@
+
+schema: install $(NPM_STAMP)
+	$(BIN)/python -m vizmo.api.schema_export $(SCHEMA)
+	$(NODE_BIN)/openapi-typescript $(SCHEMA)/openapi.json --output $(SCHEMA)/ts/api.d.ts
+	$(NODE_BIN)/tsc --noEmit -p $(SCHEMA)
+
+# Regenerates into a temporary folder and compares; then type-checks the TypeScript.
+schema-check: install $(NPM_STAMP)
+	@fresh=$$(mktemp -d) && trap 'rm -rf "$$fresh"' EXIT && \
+	$(BIN)/python -m vizmo.api.schema_export "$$fresh/out" >/dev/null && \
+	{ $(NODE_BIN)/openapi-typescript "$$fresh/out/openapi.json" --output "$$fresh/out/ts/api.d.ts" \
+	    >"$$fresh/log" 2>&1 || { cat "$$fresh/log" >&2; exit 1; }; } && \
+	stale=$$(cd "$$fresh/out" && find . -type f | sort | while read -r file; do \
+	  cmp -s "$$file" "$(CURDIR)/$(SCHEMA)/$$file" || echo "$${file#./}"; done) && \
+	if [ -n "$$stale" ]; then \
+	  echo "shared-schema is stale: run make schema (differing:" $$stale")" >&2; exit 1; \
+	fi
+	$(NODE_BIN)/tsc --noEmit -p $(SCHEMA)
+	@echo "shared-schema is fresh"
+
 clean:
-	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .hypothesis
+	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache .hypothesis $(SCHEMA)/node_modules

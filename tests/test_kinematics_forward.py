@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from tests.matrices import rot, trans
 from vizmo.kinematics.dh import dh_matrix
 from vizmo.kinematics.forward import (
     KinematicTree,
@@ -27,20 +28,6 @@ from vizmo.model import (
     MultiBody,
     Transform,
 )
-
-
-def rot(axis: int, a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    m = np.eye(4)
-    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
-    return m
-
-
-def trans(x: float, y: float, z: float) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, 3] = (x, y, z)
-    return m
 
 
 def placement(t: Transform) -> np.ndarray:

@@ -77,7 +77,18 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _parser() -> _Parser:
+def _serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from vizmo.api.app import create_app
+    from vizmo.api.settings import Settings
+
+    settings = Settings.from_environment(Path(args.data))
+    uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
+    return 0
+
+
+def build_parser() -> _Parser:
     parser = _Parser(prog="vizmo", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -103,11 +114,17 @@ def _parser() -> _Parser:
     demo = commands.add_parser("demo", help="write the demo problems into a folder")
     demo.add_argument("folder")
     demo.set_defaults(run=_demo)
+
+    serve = commands.add_parser("serve", help="run the web app (API, WebSocket, SPA)")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--data", default="data", help="the data folder (database, files)")
+    serve.set_defaults(run=_serve)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    args = build_parser().parse_args(argv)
     run: Callable[[argparse.Namespace], int] = args.run
     try:
         return run(args)

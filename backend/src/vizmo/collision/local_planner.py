@@ -37,7 +37,7 @@ from vizmo.kinematics.rotations import (
     quaternion_to_euler,
 )
 from vizmo.model.arrays import FloatArray, IntArray
-from vizmo.model.dofs import DofKind, DofLayout, dof_layout
+from vizmo.model.dofs import DofLayout, dof_groups, dof_layout
 
 RESOLUTION = 0.01
 POINTS_PER_BATCH = 65_536
@@ -61,17 +61,8 @@ class _Components:
 
     @classmethod
     def of(cls, layout: DofLayout) -> _Components:
-        positions: dict[int, list[int]] = {}
-        rotations: dict[int, list[int]] = {}
-        joints: list[int] = []
-        for column, dof in enumerate(layout.dofs):
-            if dof.kind is DofKind.POSITION:
-                positions.setdefault(dof.body, []).append(column)
-            elif dof.kind is DofKind.ROTATION:
-                rotations.setdefault(dof.body, []).append(column)
-            else:
-                joints.append(column)
-        return cls(list(positions.values()), list(rotations.values()), joints)
+        groups = dof_groups(layout)
+        return cls(list(groups.positions.values()), list(groups.rotations.values()), groups.joints)
 
 
 def interpolate(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from enum import StrEnum
 
 from vizmo.model.arrays import DomainModel
@@ -130,3 +131,27 @@ def dof_layout(multibody: MultiBody, boundary: Boundary | None = None) -> DofLay
 def robot_layouts(environment: Environment) -> list[DofLayout]:
     """One layout per robot, in robot order (robot k of a configuration line)."""
     return [dof_layout(m, environment.boundary) for m in environment.robots]
+
+
+@dataclass(frozen=True)
+class DofGroups:
+    """A layout's columns by what they move: the metric, the local planner and the planning
+    spaces all treat a body's position, its rotation and the joints apart."""
+
+    positions: dict[int, list[int]]
+    """Body -> its position columns, in layout order."""
+    rotations: dict[int, list[int]]
+    """Body -> its rotation columns."""
+    joints: list[int]
+
+
+def dof_groups(layout: DofLayout) -> DofGroups:
+    groups = DofGroups({}, {}, [])
+    for column, dof in enumerate(layout.dofs):
+        if dof.kind is DofKind.POSITION:
+            groups.positions.setdefault(dof.body, []).append(column)
+        elif dof.kind is DofKind.ROTATION:
+            groups.rotations.setdefault(dof.body, []).append(column)
+        else:
+            groups.joints.append(column)
+    return groups

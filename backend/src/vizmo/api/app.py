@@ -1,0 +1,79 @@
+"""The FastAPI app: routes under ``/api/v1`` (OpenAPI at ``/api/v1/openapi.json``, docs at
+``/api/v1/docs``), the workspace WebSocket, and what happens on start: migrate the
+database, create the admin on first start, seed the demo workspaces."""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+
+from vizmo import __version__
+from vizmo.store import accounts
+from vizmo.store.blobs import BlobStore
+from vizmo.store.database import Database
+
+from . import problems, ws
+from .limits import BodyLimit
+from .openapi import openapi_of
+from .routes import auth, compute, events, files, health, scene, users, workspaces
+from .seeding import seed_demos
+from .services import Services
+from .settings import MIB, Settings
+
+API = "/api/v1"
+
+
+def build_services(settings: Settings) -> Services:
+    settings.data.mkdir(parents=True, exist_ok=True)
+    return Services(settings, Database(settings.url), BlobStore(settings.data / "blobs"))
+
+
+def start(services: Services) -> None:
+    """Migrate; on the first start (no users yet) create ``admin`` and the demos."""
+    services.db.migrate()
+    with services.db.write() as session:
+        first = accounts.ensure_admin(session, services.settings.admin_password)
+    if first is None:
+        return
+    if first.generated_password is not None:
+        print(
+            "vizmo: created the user 'admin' with the password "
+            f"{first.generated_password} (shown only once)",
+            file=sys.stderr,
+            flush=True,
+        )
+    if services.settings.seed_demos:
+        seed_demos(services)
+
+
+def create_app(settings: Settings) -> FastAPI:
+    services = build_services(settings)
+
+    @asynccontextmanager
+    async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
+        await asyncio.to_thread(start, services)
+        yield
+        services.db.dispose()
+
+    app = FastAPI(
+        title="Vizmo Web",
+        version=__version__,
+        summary="See, edit and run motion-planning problems",
+        openapi_url=f"{API}/openapi.json",
+        docs_url=f"{API}/docs",
+        redoc_url=None,
+        swagger_ui_oauth2_redirect_url=f"{API}/docs/oauth2-redirect",
+        lifespan=lifespan,
+    )
+    app.state.services = services
+    app.openapi = openapi_of(app)  # type: ignore[method-assign]
+    problems.install(app)
+    for module in (health, auth, users, workspaces, files, events, scene, compute):
+        app.include_router(module.router, prefix=API)
+    app.include_router(ws.router)
+    app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)
+    return app

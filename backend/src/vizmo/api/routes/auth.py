@@ -1,0 +1,100 @@
+"""Log in and out (session cookie + CSRF cookie), the caller, own password, API tokens."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Depends, Response
+
+from vizmo.api.auth import CSRF_COOKIE, SESSION_COOKIE, CallerDep
+from vizmo.api.problems import ApiError
+from vizmo.api.schemas import (
+    LoginRequest,
+    Me,
+    PasswordChange,
+    TokenCreate,
+    TokenCreated,
+    TokenOut,
+    UserOut,
+)
+from vizmo.api.services import Services, get_services
+from vizmo.store import accounts
+from vizmo.store.tables import ApiToken
+
+router = APIRouter(prefix="/auth", tags=["auth"])
+ServicesDep = Annotated[Services, Depends(get_services)]
+
+
+def _token_out(row: ApiToken) -> TokenOut:
+    return TokenOut(
+        id=row.id,
+        name=row.name,
+        prefix=row.prefix,
+        created_at=row.created_at,
+        last_used_at=row.last_used_at,
+    )
+
+
+@router.post("/login", summary="Log in: sets the session and CSRF cookies")
+def login(body: LoginRequest, response: Response, services: ServicesDep) -> Me:
+    with services.db.write() as session:
+        user = accounts.authenticate(session, body.username, body.password)
+        if user is None:
+            raise ApiError(401, "bad_credentials", "wrong user name or password")
+        opened = accounts.open_session(session, user)
+    secure = services.settings.secure_cookies
+    max_age = int(accounts.SESSION_LIFETIME.total_seconds())
+    response.set_cookie(
+        SESSION_COOKIE,
+        opened.token,
+        max_age=max_age,
+        httponly=True,
+        samesite="lax",
+        secure=secure,
+    )
+    response.set_cookie(
+        CSRF_COOKIE, opened.csrf, max_age=max_age, httponly=False, samesite="lax", secure=secure
+    )
+    return Me(user=UserOut.of(user), csrf=opened.csrf)
+
+
+@router.post("/logout", status_code=204, summary="End this session")
+def logout(caller: CallerDep, response: Response, services: ServicesDep) -> None:
+    if caller.session_token is not None:
+        with services.db.write() as session:
+            accounts.close_session(session, caller.session_token)
+    response.delete_cookie(SESSION_COOKIE)
+    response.delete_cookie(CSRF_COOKIE)
+
+
+@router.get("/me", summary="The caller")
+def me(caller: CallerDep) -> Me:
+    return Me(user=UserOut.of(caller.user), csrf=caller.csrf)
+
+
+@router.put("/password", status_code=204, summary="Change one's own password")
+def change_password(body: PasswordChange, caller: CallerDep, services: ServicesDep) -> None:
+    with services.db.write() as session:
+        user = accounts.authenticate(session, caller.user.username, body.old_password)
+        if user is None:
+            raise ApiError(403, "bad_credentials", "the old password is wrong")
+        accounts.set_password(session, user, body.new_password, keep_session=caller.session_token)
+
+
+@router.get("/tokens", summary="The caller's live API tokens (never their secrets)")
+def list_tokens(caller: CallerDep, services: ServicesDep) -> list[TokenOut]:
+    with services.db.read() as session:
+        return [_token_out(row) for row in accounts.user_tokens(session, caller.user)]
+
+
+@router.post("/tokens", status_code=201, summary="Create an API token (its secret shown once)")
+def create_token(body: TokenCreate, caller: CallerDep, services: ServicesDep) -> TokenCreated:
+    with services.db.write() as session:
+        created = accounts.create_token(session, caller.user, body.name)
+        return TokenCreated(**_token_out(created.row).model_dump(), token=created.token)
+
+
+@router.delete("/tokens/{token_id}", status_code=204, summary="Revoke an API token")
+def revoke_token(token_id: int, caller: CallerDep, services: ServicesDep) -> None:
+    with services.db.write() as session:
+        accounts.revoke_token(session, caller.user, token_id)

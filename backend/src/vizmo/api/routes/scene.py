@@ -1,0 +1,257 @@
+"""The scene of a workspace: the resolved document of an environment with a roadmap, a path
+and queries (JSON), and the binary buffers it points to: each mesh's geometry, the roadmap
+(node positions, edge pairs, component ids), its configurations, and the path's per-frame
+body poses. Layouts: ``vizmo.scene.layouts`` (and ``shared-schema/buffers.json``).
+
+Buffers are answered with an ETag derived from the workspace's files, so a client
+revalidates them with ``If-None-Match`` and gets 304 while nothing changed."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Callable
+from typing import Annotated, Any
+from urllib.parse import urlencode
+
+from fastapi import APIRouter, Depends, Query, Request, Response
+from pydantic import BaseModel, Field
+
+from vizmo.api import workspace_files as loaded
+from vizmo.api.auth import ViewerDep
+from vizmo.api.problems import ApiError, not_found
+from vizmo.api.seeding import SCENE_FILE
+from vizmo.api.services import Services, get_services
+from vizmo.formats.registry import FileKind, kind_of
+from vizmo.model import Path as RobotPath
+from vizmo.model import QuerySet, Roadmap
+from vizmo.scene import (
+    current_configurations,
+    encode_mesh,
+    encode_roadmap_configs,
+    path_buffer,
+    roadmap_buffer,
+    scene_document,
+)
+from vizmo.scene.document import SceneDocument
+
+router = APIRouter(prefix="/workspaces/{workspace_id}", tags=["scene"])
+ServicesDep = Annotated[Services, Depends(get_services)]
+BINARY: dict[int | str, dict[str, Any]] = {
+    200: {"content": {"application/octet-stream": {}}},
+    304: {"description": "unchanged"},
+}
+
+
+class SceneFiles(BaseModel):
+    env: str = Field(description="the environment (or problem) file")
+    map: str | None = None
+    path: str | None = None
+    query: str | None = None
+
+
+class Opened(BaseModel):
+    """The files to show, as query parameters (all omitted: the workspace's saved scene)."""
+
+    env: str | None = None
+    map: str | None = None
+    path: str | None = None
+    query: str | None = None
+
+
+OpenedDep = Annotated[Opened, Query()]
+
+
+class SceneBuffers(BaseModel):
+    """URLs of the binary buffers of the scene (GET them with the same credentials)."""
+
+    meshes: dict[str, str] = Field(description="mesh key -> URL of its mesh buffer")
+    roadmap: str | None = None
+    roadmap_configs: str | None = None
+    path: str | None = None
+
+
+class SceneResponse(BaseModel):
+    files: SceneFiles
+    version: str = Field(description="changes whenever a file of the workspace changes")
+    document: SceneDocument
+    buffers: SceneBuffers
+
+
+class _Scene:
+    """The files a request names, loaded from a checkout of the workspace."""
+
+    def __init__(self, services: Services, found: loaded.Checkout, files: SceneFiles) -> None:
+        self.services, self.found, self.files = services, found, files
+        self.env = loaded.environment(services, found, files.env)
+
+    def roadmap(self) -> Roadmap | None:
+        name = self.files.map
+        return None if name is None else loaded.roadmap(self.services, self.found, self.env, name)
+
+    def path(self) -> RobotPath | None:
+        name = self.files.path
+        if name is None:
+            return None
+        return loaded.robot_path(self.services, self.found, self.env, name)
+
+    def queries(self) -> QuerySet | None:
+        name = self.files.query
+        return None if name is None else loaded.queries(self.services, self.found, self.env, name)
+
+    def cached(self, kind: str, build: Callable[[], bytes]) -> bytes:
+        key = ("buffer", kind, self.found.fingerprint, *self.files.model_dump().values())
+        return loaded.cached(self.services, key, build)
+
+
+def _saved_selection(found: loaded.Checkout) -> SceneFiles:
+    """What the workspace opens by default: its ``vizmo-scene.json``, else its first
+    environment file."""
+    if SCENE_FILE in found.heads:
+        try:
+            opened = json.loads(found.local(SCENE_FILE).read_text())["open"]
+            return SceneFiles.model_validate(opened)
+        except (ValueError, KeyError, TypeError) as error:
+            raise ApiError(
+                422, "format_error", f"{SCENE_FILE}: not a scene file ({error})", file=SCENE_FILE
+            ) from None
+    for path in sorted(found.heads):
+        if kind_of(path) is FileKind.ENVIRONMENT:
+            return SceneFiles(env=path)
+    raise not_found("this workspace has no environment file to show")
+
+
+def _selection(found: loaded.Checkout, opened: Opened) -> SceneFiles:
+    if opened == Opened():
+        return _saved_selection(found)
+    env = opened.env if opened.env is not None else _saved_selection(found).env
+    return SceneFiles(env=env, map=opened.map, path=opened.path, query=opened.query)
+
+
+def _buffer_url(workspace_id: str, kind: str, files: SceneFiles, **extra: str) -> str:
+    params = {k: v for k, v in files.model_dump().items() if v is not None} | extra
+    return f"/api/v1/workspaces/{workspace_id}/buffers/{kind}?{urlencode(params)}"
+
+
+def _binary(request: Request, scene: _Scene, kind: str, build: Callable[[], bytes]) -> Response:
+    names = json.dumps([kind, scene.found.fingerprint, scene.files.model_dump()], sort_keys=True)
+    etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
+    headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=headers)
+    return Response(
+        scene.cached(kind, build), media_type="application/octet-stream", headers=headers
+    )
+
+
+def _load(services: Services, workspace_id: str, opened: Opened) -> _Scene:
+    found = loaded.checkout(services, workspace_id)
+    return _Scene(services, found, _selection(found, opened))
+
+
+@router.get("/scene", summary="The scene document: ?env=&map=&path=&query= or the saved scene")
+def get_scene(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> SceneResponse:
+    scene = _load(services, access.workspace.id, opened)
+    roadmap, robot_path, queries = scene.roadmap(), scene.path(), scene.queries()
+    try:
+        document = scene_document(
+            scene.env.environment, queries=queries, roadmap=roadmap, path=robot_path
+        )
+    except (ValueError, KeyError) as error:
+        raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
+    ws, files = access.workspace.id, scene.files
+    buffers = SceneBuffers(
+        meshes={m.key: _buffer_url(ws, "mesh", files, key=m.key) for m in document.meshes},
+        roadmap=None if roadmap is None else _buffer_url(ws, "roadmap", files),
+        roadmap_configs=None if roadmap is None else _buffer_url(ws, "roadmap-configs", files),
+        path=None if robot_path is None else _buffer_url(ws, "path", files),
+    )
+    return SceneResponse(
+        files=files, version=scene.found.fingerprint, document=document, buffers=buffers
+    )
+
+
+def _required(opened: Opened, *names: str) -> None:
+    missing = [name for name in names if getattr(opened, name) is None]
+    if missing:
+        raise ApiError(
+            422, "invalid", "name the files: " + ", ".join(f"?{name}=..." for name in missing)
+        )
+
+
+def _roadmap_scene(services: Services, workspace_id: str, opened: Opened) -> tuple[_Scene, Roadmap]:
+    _required(opened, "env", "map")
+    scene = _load(services, workspace_id, Opened(env=opened.env, map=opened.map))
+    roadmap = scene.roadmap()
+    assert roadmap is not None
+    return scene, roadmap
+
+
+@router.get(
+    "/buffers/mesh", summary="A mesh's geometry (VZMS)", response_class=Response, responses=BINARY
+)
+def mesh_buffer(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep, key: str
+) -> Response:
+    _required(opened, "env")
+    scene = _load(services, access.workspace.id, Opened(env=opened.env))
+    mesh = scene.env.environment.meshes.get(key)
+    if mesh is None:
+        raise not_found(f"{opened.env} has no mesh {key!r}")
+    return _binary(request, scene, f"mesh:{key}", lambda: encode_mesh(mesh))
+
+
+@router.get(
+    "/buffers/roadmap",
+    summary="A roadmap's node positions, edges and components (VZRM)",
+    response_class=Response,
+    responses=BINARY,
+)
+def roadmap_positions_buffer(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
+) -> Response:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    environment = scene.env.environment
+    return _binary(request, scene, "roadmap", lambda: roadmap_buffer(environment, roadmap))
+
+
+@router.get(
+    "/buffers/roadmap-configs",
+    summary="A roadmap's node configurations (VZRC)",
+    response_class=Response,
+    responses=BINARY,
+)
+def roadmap_configs_buffer(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
+) -> Response:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    return _binary(request, scene, "configs", lambda: encode_roadmap_configs(roadmap.configs))
+
+
+@router.get(
+    "/buffers/path",
+    summary="A path's per-frame body poses (VZPF); robots it does not move stand as in the scene",
+    response_class=Response,
+    responses=BINARY,
+)
+def path_frames_buffer(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
+) -> Response:
+    _required(opened, "env", "path")
+    scene = _load(services, access.workspace.id, opened)
+    robot_path = scene.path()
+    assert robot_path is not None
+    environment = scene.env.environment
+
+    def build() -> bytes:
+        rest = current_configurations(
+            environment, queries=scene.queries(), roadmap=scene.roadmap(), path=robot_path
+        )
+        try:
+            return path_buffer(environment, robot_path, rest=rest)
+        except ValueError as error:
+            raise ApiError(
+                422, "invalid", f"the path does not fit the environment: {error}"
+            ) from None
+
+    return _binary(request, scene, "path", build)

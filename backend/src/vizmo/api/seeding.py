@@ -1,0 +1,41 @@
+"""The demo workspaces, created for ``admin`` on the first start: the thesis' narrow plates
+with a PRM roadmap and path, an arm on a free base and a 2D maze (built by
+:mod:`vizmo.demo.workspaces`, planner runs included). Each one's ``vizmo-scene.json`` says
+which files the viewer opens."""
+
+from __future__ import annotations
+
+import json
+
+from vizmo.demo.workspaces import demo_workspaces
+from vizmo.store import accounts, files, workspaces
+
+from .services import Services
+
+SCENE_FILE = "vizmo-scene.json"
+"""A workspace's saved scene: which environment, roadmap, path and query files it opens."""
+
+
+def scene_file(opens: dict[str, str]) -> bytes:
+    return (json.dumps({"open": opens}, indent=2, sort_keys=True) + "\n").encode()
+
+
+def seed_demos(services: Services) -> list[str]:
+    """Create the demo workspaces; their ids."""
+    created = []
+    demos = demo_workspaces()
+    with services.db.write() as session:
+        admin = accounts.user_by_name(session, "admin")
+        for demo in demos:
+            workspace = workspaces.create_workspace(session, admin, demo.name, demo.description)
+            contents = {**demo.files, SCENE_FILE: scene_file(demo.opens)}
+            files.add_new(
+                session,
+                services.blobs,
+                workspace.id,
+                sorted(contents.items()),
+                author=admin,
+                message="demo",
+            )
+            created.append(workspace.id)
+    return created

@@ -1,0 +1,191 @@
+"""Workspace files as domain objects: the readers work on files in a folder (an environment
+names its meshes relative to itself), so a workspace's newest revisions are checked out into
+a folder of hard links to their blobs, named by a fingerprint of the whole set. Parsed
+environments (with their collision worlds), roadmaps, paths and queries are cached per
+fingerprint, so the compute routes cost a parse once and then only the computation."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any, TypeVar
+
+from vizmo.collision import CollisionWorld
+from vizmo.errors import FormatError
+from vizmo.formats import query as query_format
+from vizmo.formats.registry import read_environment, read_path, read_roadmap
+from vizmo.model import Environment, QuerySet, Roadmap
+from vizmo.model import Path as RobotPath
+from vizmo.store import files
+from vizmo.store.names import workspace_path
+
+from .problems import ApiError, not_found
+from .services import Services
+
+T = TypeVar("T")
+CACHE_ENTRIES = 32
+KEPT_CHECKOUTS = 4
+"""Checkouts kept per workspace: older ones go (a request still reading one keeps its
+links; on POSIX a removed directory entry does not disturb open files)."""
+
+
+@dataclass(frozen=True)
+class Checkout:
+    workspace_id: str
+    folder: Path
+    fingerprint: str
+    heads: dict[str, str]
+    """Path -> blob of every file."""
+
+    def local(self, path: str) -> Path:
+        name = workspace_path(path)
+        if name not in self.heads:
+            raise not_found(f"no file {name!r} in this workspace")
+        return self.folder / name
+
+    def relative(self, text: str) -> str:
+        return text.replace(str(self.folder) + os.sep, "")
+
+
+@dataclass
+class LoadedEnvironment:
+    path: str
+    environment: Environment
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    """fcl objects are not thread-safe: one computation at a time per world."""
+
+    @cached_property
+    def world(self) -> CollisionWorld:
+        return CollisionWorld(self.environment)
+
+
+class _Lru:
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.items: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
+        self.lock = threading.Lock()
+
+    def get(self, key: tuple[Any, ...], build: Callable[[], T]) -> T:
+        with self.lock:
+            if key in self.items:
+                self.items.move_to_end(key)
+                found: T = self.items[key]
+                return found
+        value = build()
+        with self.lock:
+            self.items[key] = value
+            while len(self.items) > self.size:
+                self.items.popitem(last=False)
+        return value
+
+
+def _cache(services: Services) -> _Lru:
+    cache = services.cache.get("workspace_files")
+    if cache is None:
+        cache = services.cache.setdefault("workspace_files", _Lru(CACHE_ENTRIES))
+    assert isinstance(cache, _Lru)
+    return cache
+
+
+def _fingerprint(heads: dict[str, str]) -> str:
+    text = "\n".join(f"{path}\0{blob}" for path, blob in sorted(heads.items()))
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def checkout(services: Services, workspace_id: str) -> Checkout:
+    with services.db.read() as session:
+        heads = files.heads(session, workspace_id)
+    fingerprint = _fingerprint(heads)
+    root = services.settings.data / "checkouts" / workspace_id
+    folder = root / fingerprint
+    if not folder.exists():
+        root.mkdir(parents=True, exist_ok=True)
+        building = Path(tempfile.mkdtemp(dir=root, prefix=".building-"))
+        for path, blob in heads.items():
+            target = building / path
+            target.parent.mkdir(parents=True, exist_ok=True)
+            source = services.blobs.path(blob)
+            try:
+                os.link(source, target)
+            except OSError:  # another file system: copy instead
+                shutil.copyfile(source, target)
+        try:
+            building.rename(folder)
+        except OSError:  # built meanwhile by another request
+            shutil.rmtree(building, ignore_errors=True)
+        _prune(root, keep=folder)
+    return Checkout(workspace_id, folder, fingerprint, heads)
+
+
+def _prune(root: Path, keep: Path) -> None:
+    done = sorted(
+        (p for p in root.iterdir() if not p.name.startswith(".") and p != keep),
+        key=lambda p: p.stat().st_mtime,
+    )
+    for old in done[: max(0, len(done) - (KEPT_CHECKOUTS - 1))]:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _read(found: Checkout, path: str, reader: Callable[[Path], T]) -> T:
+    """Run a reader on a checked-out file; errors name workspace paths, not the folder."""
+    local = found.local(path)
+    try:
+        return reader(local)
+    except FormatError as error:
+        if error.file is not None:
+            error.file = found.relative(error.file)
+        error.message = found.relative(error.message)
+        raise error.located(workspace_path(path)) from None
+    except OSError as error:
+        name = found.relative(str(error.filename or path))
+        raise ApiError(
+            422,
+            "format_error",
+            f"{name}: {error.strerror or error}",
+            file=name,
+        ) from None
+
+
+def environment(services: Services, found: Checkout, path: str) -> LoadedEnvironment:
+    name = workspace_path(path)
+    return _cache(services).get(
+        ("env", found.workspace_id, found.fingerprint, name),
+        lambda: LoadedEnvironment(name, _read(found, name, read_environment)),
+    )
+
+
+def roadmap(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> Roadmap:
+    name = workspace_path(path)
+    return _cache(services).get(
+        ("map", found.workspace_id, found.fingerprint, env.path, name),
+        lambda: _read(found, name, lambda p: read_roadmap(p, environment=env.environment)),
+    )
+
+
+def robot_path(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> RobotPath:
+    name = workspace_path(path)
+    return _cache(services).get(
+        ("path", found.workspace_id, found.fingerprint, env.path, name),
+        lambda: _read(found, name, lambda p: read_path(p, environment=env.environment)),
+    )
+
+
+def queries(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> QuerySet:
+    name = workspace_path(path)
+    return _cache(services).get(
+        ("query", found.workspace_id, found.fingerprint, env.path, name),
+        lambda: _read(found, name, lambda p: query_format.read(p, environment=env.environment)),
+    )
+
+
+def cached(services: Services, key: tuple[Any, ...], build: Callable[[], T]) -> T:
+    """Any other value derived from a checkout (encoded buffers, say), cached alike."""
+    return _cache(services).get(key, build)

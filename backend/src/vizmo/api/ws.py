@@ -1,0 +1,196 @@
+"""``/ws/workspaces/{id}``: presence, the workspace's events as they happen, and scene edits
+sent by clients. On connect the server says ``hello`` (with the newest event id); a client
+that reconnects with ``?after=N`` first gets every event after N, so nothing is missed.
+
+Authentication is the session cookie (then the Origin must be this site's, against
+cross-site WebSocket hijacking) or an API token (``Authorization: Bearer`` or
+``?token=``). Refusals close the socket with 4401 (not logged in) or 4404 (no such
+workspace, or not a member: the same answer)."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import secrets
+from typing import Any
+from urllib.parse import urlsplit
+
+import anyio
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
+
+from vizmo.store import events
+from vizmo.store.tables import Role, User
+
+from .auth import Caller, check_access, identify
+from .messages import (
+    CLIENT_MESSAGES,
+    ErrorMessage,
+    EventMessage,
+    HelloMessage,
+    PingMessage,
+    PongMessage,
+    PresenceChanged,
+    PresentUser,
+    SceneEdit,
+)
+from .problems import ApiError
+from .services import Services, websocket_services
+
+router = APIRouter()
+POLL_SECONDS = 1.0
+"""How often a connection looks for events written by other processes."""
+HEARTBEAT_SECONDS = 20.0
+
+
+def _same_origin(websocket: WebSocket) -> bool:
+    origin = websocket.headers.get("origin")
+    if origin is None:
+        return True  # not a browser: browsers always send Origin on WebSockets
+    return urlsplit(origin).netloc == websocket.headers.get("host")
+
+
+def _present(services: Services, workspace_id: str) -> list[PresentUser]:
+    with services.db.read() as session:
+        rows = events.present(session, workspace_id)
+    return [PresentUser(user_id=i, username=name, connections=n) for i, name, n in rows]
+
+
+def _arrive(services: Services, workspace_id: str, connection: str, user: User) -> int:
+    """Join the presence table and announce it; the newest event id before the arrival."""
+    with services.db.write() as session:
+        newest = events.last_id(session, workspace_id)
+        events.join(session, connection, workspace_id, user)
+    users = _present(services, workspace_id)
+    services.publish(workspace_id, "presence", user, PresenceChanged(users=users).model_dump())
+    return newest
+
+
+def _depart(services: Services, workspace_id: str, connection: str, user: User) -> None:
+    with services.db.write() as session:
+        events.leave(session, connection)
+    users = _present(services, workspace_id)
+    services.publish(workspace_id, "presence", user, PresenceChanged(users=users).model_dump())
+
+
+def _events_after(services: Services, workspace_id: str, last: int) -> list[EventMessage]:
+    with services.db.read() as session:
+        found = events.after(session, workspace_id, last)
+        return [
+            EventMessage(
+                id=e.id, kind=e.type, actor=actor, created_at=e.created_at, payload=e.payload
+            )
+            for e, actor in found
+        ]
+
+
+def _heartbeat(services: Services, connection: str) -> None:
+    with services.db.write() as session:
+        events.heartbeat(session, connection)
+
+
+class _Connection:
+    def __init__(
+        self, websocket: WebSocket, services: Services, workspace_id: str, caller: Caller
+    ) -> None:
+        self.websocket, self.services, self.workspace_id = websocket, services, workspace_id
+        self.caller = caller
+        self.id = secrets.token_hex(8)
+        self.sending = asyncio.Lock()
+
+    async def send(self, message: Any) -> None:
+        async with self.sending:
+            await self.websocket.send_text(message.model_dump_json())
+
+    async def forward_events(self, last: int, wake: asyncio.Event) -> None:
+        beat = asyncio.get_running_loop().time()
+        while True:
+            for message in await run_in_threadpool(
+                _events_after, self.services, self.workspace_id, last
+            ):
+                await self.send(message)
+                last = message.id
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(wake.wait(), POLL_SECONDS)
+            wake.clear()
+            now = asyncio.get_running_loop().time()
+            if now - beat > HEARTBEAT_SECONDS:
+                await run_in_threadpool(_heartbeat, self.services, self.id)
+                beat = now
+
+    async def receive(self, role: Role) -> None:
+        while True:
+            text = await self.websocket.receive_text()
+            try:
+                message = CLIENT_MESSAGES.validate_json(text)
+            except ValidationError as error:
+                first = error.errors()[0]
+                where = ".".join(str(part) for part in first["loc"]) or "message"
+                await self.send(ErrorMessage(error="invalid", message=f"{where}: {first['msg']}"))
+                continue
+            if isinstance(message, PingMessage):
+                await self.send(PongMessage())
+            elif role.rank < Role.EDITOR.rank:
+                await self.send(
+                    ErrorMessage(error="forbidden", message="viewers cannot edit the scene")
+                )
+            else:
+                payload = SceneEdit(edit=message.edit, connection=self.id).model_dump()
+                await run_in_threadpool(
+                    self.services.publish,
+                    self.workspace_id,
+                    "scene_edit",
+                    self.caller.user,
+                    payload,
+                )
+
+
+@router.websocket("/ws/workspaces/{workspace_id}")
+async def workspace_socket(
+    websocket: WebSocket, workspace_id: str, after: int | None = None
+) -> None:
+    services = websocket_services(websocket)
+    caller = await run_in_threadpool(identify, services, websocket)
+    await websocket.accept()
+    if caller is None or (caller.csrf is not None and not _same_origin(websocket)):
+        await websocket.close(code=4401, reason="log in or send an API token")
+        return
+    try:
+        _workspace, role = await run_in_threadpool(
+            check_access, services, workspace_id, caller.user, Role.VIEWER
+        )
+    except ApiError:
+        await websocket.close(code=4404, reason="no such workspace")
+        return
+    connection = _Connection(websocket, services, workspace_id, caller)
+    wake = services.hub.subscribe(workspace_id)
+    newest = await run_in_threadpool(_arrive, services, workspace_id, connection.id, caller.user)
+    tasks: list[asyncio.Task[None]] = []
+    try:
+        users = await run_in_threadpool(_present, services, workspace_id)
+        await connection.send(
+            HelloMessage(connection=connection.id, role=role, last_event=newest, users=users)
+        )
+        tasks = [
+            asyncio.create_task(
+                connection.forward_events(newest if after is None else after, wake)
+            ),
+            asyncio.create_task(connection.receive(role)),
+        ]
+        done, pending = await asyncio.wait(tasks, return_when=asyncio.FIRST_EXCEPTION)
+        for task in pending:
+            task.cancel()
+        for task in done:
+            error = task.exception()
+            if error is not None and not isinstance(error, WebSocketDisconnect):
+                raise error
+    except WebSocketDisconnect:
+        pass
+    finally:
+        for task in tasks:  # when this handler is cancelled (the server stops), they still run
+            task.cancel()
+        services.hub.unsubscribe(workspace_id, wake)
+        # Shielded: a cancelled handler must still leave the presence table and say so.
+        with anyio.CancelScope(shield=True):
+            await run_in_threadpool(_depart, services, workspace_id, connection.id, caller.user)

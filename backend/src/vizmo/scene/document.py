@@ -1,0 +1,333 @@
+"""The resolved scene document: everything the viewer needs to lay out a problem, as plain
+JSON-friendly models (the API serializes them and the client's TypeScript types come from
+their schema). Heavy arrays (meshes, roadmaps, path frames) travel as binary buffers instead,
+see :mod:`vizmo.scene.buffers`; the document gives their counts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import BaseModel, Field
+
+from vizmo.collision.world import body_name
+from vizmo.kinematics.forward import KinematicTree, geometry_transforms, recentring_offsets
+from vizmo.model.arrays import FloatArray
+from vizmo.model.dofs import Dof, DofKind, dof_layout
+from vizmo.model.environment import Boundary, BoundaryShape, Environment, MultiBodyKind
+from vizmo.model.roadmap import Roadmap
+from vizmo.model.sequences import Path, QuerySet
+from vizmo.scene.positions import components_by_size, rest_configuration, robot_multibody
+
+DEFAULT_ROBOT_COLOR = (0.2, 0.5, 0.9, 1.0)
+DEFAULT_OBSTACLE_COLOR = (0.6, 0.6, 0.6, 1.0)
+
+
+class SceneBoundary(BaseModel):
+    """The environment's boundary."""
+
+    shape: BoundaryShape = Field(description="box or sphere (a circle in 2D).")
+    dimension: int = Field(description="2 or 3.")
+    ranges: list[list[float]] = Field(description="Box only: [low, high] per axis.")
+    center: list[float] = Field(description="Sphere only: its centre.")
+    radius: float = Field(description="Sphere only: its radius.")
+
+
+class SceneDof(BaseModel):
+    """One entry of a robot's configuration."""
+
+    name: str = Field(description="Short name, e.g. x, rz, j0, b1.x, j2.theta.")
+    kind: DofKind = Field(description="position, rotation or joint.")
+    lower: float | None = Field(description="Lower bound; null when unbounded.")
+    upper: float | None = Field(description="Upper bound; null when unbounded.")
+    unit: str = Field(description="length or radian.")
+
+
+class SceneBody(BaseModel):
+    """One drawn body: its mesh, looks and placement."""
+
+    name: str = Field(description="The collision-world name, e.g. robot/0/2 or obstacle/3.")
+    multibody: int = Field(description="Index of the multibody in the document's multibodies.")
+    body: int = Field(description="Index of the body within its multibody.")
+    mesh: str = Field(description="Key of the body's mesh in the document's meshes.")
+    color: list[float] = Field(description="[r, g, b, a] in [0, 1].")
+    texture: str | None = Field(description="Texture file named by the environment, if any.")
+    matrix: list[float] = Field(
+        description="The 4x4 matrix placing the mesh at the current configuration, 16 numbers "
+        "column-major (three.js Matrix4.fromArray)."
+    )
+
+
+class SceneMultiBody(BaseModel):
+    """A robot or an obstacle and the bodies it is made of."""
+
+    index: int = Field(description="Index in the environment's multibodies.")
+    kind: MultiBodyKind = Field(description="active (a robot), passive, internal or surface.")
+    label: str | None = Field(description="The environment's label, if any.")
+    moving: bool = Field(description="A moving obstacle (animated, never planned for).")
+    robot: int | None = Field(description="Robot index (among the robots); null for obstacles.")
+    bodies: list[int] = Field(description="Indices of its bodies in the document's bodies.")
+    dofs: list[SceneDof] = Field(description="Robots only: the DOFs in configuration order.")
+    configuration: list[float] | None = Field(
+        description="Robots only: the configuration the bodies' matrices show."
+    )
+
+
+class SceneMesh(BaseModel):
+    """A mesh the bodies use; its vertices and triangles come as a mesh buffer."""
+
+    key: str = Field(description="The mesh name bodies use (fetch its buffer by this key).")
+    vertex_count: int = Field(description="V of the mesh buffer.")
+    triangle_count: int = Field(description="F of the mesh buffer.")
+    bounds: list[list[float]] = Field(description="[[min x y z], [max x y z]] of its vertices.")
+
+
+class SceneQuery(BaseModel):
+    """One query: start and goals per robot."""
+
+    waypoints: dict[int, list[list[float]]] = Field(
+        description="Robot index -> its waypoints (start first, then the goals in order)."
+    )
+
+
+class SceneRoadmap(BaseModel):
+    """The roadmap shown; nodes and edges come as roadmap buffers."""
+
+    robot: int = Field(description="The robot the roadmap is for.")
+    nodes: int = Field(description="Node count (N of the roadmap buffers).")
+    edges: int = Field(description="Connected pairs, each once (E of the roadmap buffer).")
+    components: int = Field(description="Number of connected components.")
+    component_sizes: list[int] = Field(description="Node count per component, largest first.")
+    path_nodes: list[int] = Field(
+        description="Sorted rows of the nodes the path stands on; empty without a path."
+    )
+
+
+class ScenePath(BaseModel):
+    """The path shown; its frames come as a path frames buffer."""
+
+    robots: list[int] = Field(description="The robots the path moves.")
+    frames: int = Field(description="Frame count (T of the path frames buffer).")
+    node_ids: list[int] | None = Field(
+        description="Roadmap node id of each frame (-1 between nodes), if the path names them."
+    )
+    link_poses: bool = Field(description="The frames are legacy per-link poses.")
+
+
+class SceneDocument(BaseModel):
+    """Everything the viewer lays out, at the robots' current configurations."""
+
+    boundary: SceneBoundary | None = Field(description="Where configurations must stay.")
+    bounds: list[list[float]] = Field(
+        description="[[min x y z], [max x y z]] of every body at the current configuration "
+        "(the boundary's box when there are no bodies), to frame the camera."
+    )
+    bodies: list[SceneBody] = Field(description="Every body, multibody after multibody.")
+    multibodies: list[SceneMultiBody] = Field(description="In environment order.")
+    meshes: list[SceneMesh] = Field(description="The meshes the bodies use, by first use.")
+    queries: list[SceneQuery] = Field(description="The queries, in file order.")
+    roadmap: SceneRoadmap | None = Field(description="The roadmap shown, if any.")
+    path: ScenePath | None = Field(description="The path shown, if any.")
+
+
+def current_configurations(
+    environment: Environment,
+    *,
+    queries: QuerySet | None = None,
+    roadmap: Roadmap | None = None,
+    path: Path | None = None,
+) -> dict[int, FloatArray]:
+    """Robot index -> the (D,) configuration a scene shows it at: the first waypoint of the
+    first query that gives the robot, else the path's first frame, else the roadmap's first
+    node, else its rest configuration."""
+    out: dict[int, FloatArray] = {}
+    for robot, multibody in enumerate(environment.robots):
+        candidates = [q.waypoints.get(robot) for q in (queries.queries if queries else [])]
+        candidates.append(path.configs.get(robot) if path else None)
+        if roadmap is not None and roadmap.robot == robot:
+            candidates.append(roadmap.configs)
+        found = next((c for c in candidates if c is not None and len(c)), None)
+        layout = dof_layout(multibody, environment.boundary)
+        out[robot] = rest_configuration(layout) if found is None else np.array(found[0])
+    return out
+
+
+def _bound(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _scene_dof(dof: Dof) -> SceneDof:
+    return SceneDof(
+        name=dof.name,
+        kind=dof.kind,
+        lower=_bound(dof.lower),
+        upper=_bound(dof.upper),
+        unit=dof.unit,
+    )
+
+
+def _scene_boundary(boundary: Boundary) -> SceneBoundary:
+    return SceneBoundary(
+        shape=boundary.shape,
+        dimension=boundary.dimension,
+        ranges=[list(r) for r in boundary.ranges],
+        center=list(boundary.center),
+        radius=boundary.radius,
+    )
+
+
+def _world_bounds(matrices: np.ndarray, boxes: np.ndarray) -> FloatArray | None:
+    """(2, 3) box around (K, 2, 3) local boxes placed by (K, 4, 4) matrices (each box's
+    eight corners transformed); None for no boxes."""
+    if len(boxes) == 0:
+        return None
+    pick = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)])
+    corners = boxes[:, pick, [0, 1, 2]]
+    world = np.einsum("kij,kcj->kci", matrices[:, :3, :3], corners) + matrices[:, None, :3, 3]
+    return np.stack([world.min(axis=(0, 1)), world.max(axis=(0, 1))])
+
+
+def _scene_bounds(environment: Environment, matrices: np.ndarray) -> list[list[float]]:
+    bodies = [b for m in environment.multibodies for b in m.bodies]
+    meshes = [environment.meshes[b.mesh] for b in bodies]
+    keep = [i for i, mesh in enumerate(meshes) if len(mesh.vertices)]
+    boxes = np.array([meshes[i].bounds for i in keep]).reshape(-1, 2, 3)
+    bounds = _world_bounds(matrices[keep], boxes)
+    if bounds is None and environment.boundary is not None:
+        ranges = environment.boundary.position_ranges()
+        bounds = np.zeros((2, 3))
+        bounds[:, : len(ranges)] = np.array(ranges).T
+    box: list[list[float]] = (np.zeros((2, 3)) if bounds is None else bounds).tolist()
+    return box
+
+
+def _scene_roadmap(roadmap: Roadmap, path: Path | None) -> SceneRoadmap:
+    components = components_by_size(roadmap)
+    sizes = np.bincount(components) if len(components) else np.zeros(0, np.int64)
+    ids = path.node_ids.get(roadmap.robot) if path and path.node_ids else None
+    rows = (
+        np.zeros(0, np.int64)
+        if ids is None
+        else np.flatnonzero(np.isin(roadmap.ids, ids[ids >= 0]))
+    )
+    return SceneRoadmap(
+        robot=roadmap.robot,
+        nodes=roadmap.node_count,
+        edges=roadmap.edge_count,
+        components=len(sizes),
+        component_sizes=sizes.tolist(),
+        path_nodes=rows.tolist(),
+    )
+
+
+def _scene_path(environment: Environment, path: Path, roadmap: Roadmap | None) -> ScenePath:
+    """The path's summary; its node ids are the roadmap robot's when there is a roadmap,
+    otherwise those of the lowest robot that has some."""
+    node_ids = None
+    if path.node_ids:
+        robot = roadmap.robot if roadmap is not None else min(path.node_ids)
+        ids = path.node_ids.get(robot)
+        node_ids = None if ids is None else ids.tolist()
+    if path.link_poses is not None:
+        robots = list(range(len(environment.robots)))
+    else:
+        robots = sorted(r for r, configs in path.configs.items() if len(configs))
+    return ScenePath(
+        robots=robots,
+        frames=path.frame_count,
+        node_ids=node_ids,
+        link_poses=path.link_poses is not None,
+    )
+
+
+def scene_document(
+    environment: Environment,
+    *,
+    queries: QuerySet | None = None,
+    roadmap: Roadmap | None = None,
+    path: Path | None = None,
+) -> SceneDocument:
+    """The document of an environment (its meshes loaded) with what is shown over it. Robots
+    stand at :func:`current_configurations`, obstacles at rest."""
+    if roadmap is not None:
+        robot_multibody(environment, roadmap.robot)
+    for moved in sorted(path.configs if path else []):
+        robot_multibody(environment, moved)
+    configurations = current_configurations(
+        environment, queries=queries, roadmap=roadmap, path=path
+    )
+    robot_of = {row: k for k, row in enumerate(environment.robot_indices)}
+    obstacle_rows = [i for i in range(len(environment.multibodies)) if i not in robot_of]
+    obstacle_of = {row: k for k, row in enumerate(obstacle_rows)}
+    bodies: list[SceneBody] = []
+    multibodies: list[SceneMultiBody] = []
+    placed: list[np.ndarray] = []
+    for index, multibody in enumerate(environment.multibodies):
+        tree = KinematicTree(multibody)
+        robot = robot_of.get(index)
+        if robot is None:
+            name = f"obstacle/{obstacle_of[index]}"
+            transforms = tree.rest_transforms()
+            dofs: list[SceneDof] = []
+            configuration = None
+        else:
+            name = f"robot/{robot}"
+            transforms = tree.transforms(configurations[robot])
+            layout = dof_layout(multibody, environment.boundary)
+            dofs = [_scene_dof(d) for d in layout.dofs]
+            configuration = configurations[robot].tolist()
+        matrices = geometry_transforms(
+            transforms[0], recentring_offsets(multibody, environment.meshes)
+        )
+        placed.append(matrices)
+        default = DEFAULT_OBSTACLE_COLOR if robot is None else DEFAULT_ROBOT_COLOR
+        first = len(bodies)
+        bodies += [
+            SceneBody(
+                name=body_name(name, multibody, b),
+                multibody=index,
+                body=b,
+                mesh=body.mesh,
+                color=list(body.color or default),
+                texture=body.texture,
+                matrix=matrices[b].flatten(order="F").tolist(),
+            )
+            for b, body in enumerate(multibody.bodies)
+        ]
+        multibodies.append(
+            SceneMultiBody(
+                index=index,
+                kind=multibody.kind,
+                label=multibody.label,
+                moving=multibody.moving,
+                robot=robot,
+                bodies=list(range(first, len(bodies))),
+                dofs=dofs,
+                configuration=configuration,
+            )
+        )
+    keys = list(dict.fromkeys(b.mesh for b in bodies))
+    meshes = [
+        SceneMesh(
+            key=key,
+            vertex_count=len(environment.meshes[key].vertices),
+            triangle_count=len(environment.meshes[key].faces),
+            bounds=environment.meshes[key].bounds.tolist(),
+        )
+        for key in keys
+    ]
+    all_matrices = np.concatenate(placed) if placed else np.zeros((0, 4, 4))
+    return SceneDocument(
+        boundary=None if environment.boundary is None else _scene_boundary(environment.boundary),
+        bounds=_scene_bounds(environment, all_matrices),
+        bodies=bodies,
+        multibodies=multibodies,
+        meshes=meshes,
+        queries=[
+            SceneQuery(waypoints={r: c.tolist() for r, c in q.waypoints.items()})
+            for q in (queries.queries if queries else [])
+        ],
+        roadmap=None if roadmap is None else _scene_roadmap(roadmap, path),
+        path=None if path is None else _scene_path(environment, path, roadmap),
+    )

@@ -1,0 +1,399 @@
+"""Real server processes for tests: a generic base, and PostgreSQL on top of it.
+
+Tests talk to the same kind of servers production uses (docker-compose.yml), started here as
+plain processes from Debian's packages, which `make test` installs. A missing binary is an error,
+never a skip: a test that cannot reach its real dependency has not passed.
+"""
+
+from __future__ import annotations
+
+import os
+import pwd
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+import uuid
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Self
+
+import psycopg
+from psycopg import sql
+
+POSTGRES_ROOT = Path("/usr/lib/postgresql")
+INSTALL_HINT = "`make test` installs Debian's {package} package (target system-deps)"
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on right now (the kernel picks it)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        port: int = probe.getsockname()[1]
+        return port
+
+
+def wait_until(
+    predicate: Callable[[], bool],
+    *,
+    timeout: float,
+    describe: str | Callable[[], str],
+    interval: float = 0.05,
+) -> None:
+    """Poll ``predicate`` until it is true; on timeout raise with ``describe`` (e.g. a log).
+
+    The predicate may raise to give up early (say, when the server process has died).
+    """
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() >= deadline:
+            text = describe() if callable(describe) else describe
+            raise TimeoutError(f"not ready after {timeout:g} s: {text}")
+        time.sleep(interval)
+
+
+def tail(path: Path, lines: int = 40) -> str:
+    """The last lines of a log file, for error messages."""
+    try:
+        text = path.read_text(errors="replace")
+    except FileNotFoundError:
+        return "(no log written)"
+    return "\n".join(text.splitlines()[-lines:]) or "(log is empty)"
+
+
+class ServerError(RuntimeError):
+    """A server would not start or a setup command failed; the message carries its log."""
+
+
+class ServerProcess(ABC):
+    """One real server process in a private temp dir, with its output captured in a log file.
+
+    Subclasses say how to prepare the dir, which command to run and when the server is ready.
+    ``start()`` picks a free port (retrying if another process takes it first), waits until the
+    server is ready and fails fast with the log if it dies. ``stop()`` ends it and removes the dir.
+    The server gets the parent-death signal ``stop_signal`` (via ``setpriv``), so a test run that
+    is killed outright does not leave servers behind; start servers from a thread that lives as
+    long as they should (pytest's main thread does).
+    """
+
+    name: str = "server"
+    user: str | None = None  # run as this system user (only when we are root)
+    stop_signal: signal.Signals = signal.SIGTERM
+    startup_timeout: float = 30.0
+    stop_timeout: float = 10.0
+    port_attempts: int = 3
+    probe_errors: tuple[type[Exception], ...] = (OSError,)  # what ready() raises while starting
+
+    def __init__(self) -> None:
+        self.directory: Path | None = None
+        self.port = 0
+        self.process: subprocess.Popen[bytes] | None = None
+        self._log: IO[bytes] | None = None
+        self._attempt_start = 0  # log offset where the current start attempt's output begins
+
+    @property
+    def log_path(self) -> Path:
+        return self.workdir / f"{self.name}.log"
+
+    @property
+    def workdir(self) -> Path:
+        if self.directory is None:
+            raise ServerError(f"{self.name} is not started")
+        return self.directory
+
+    @abstractmethod
+    def prepare(self) -> None:
+        """Fill the fresh work dir before the first start (e.g. initdb)."""
+
+    @abstractmethod
+    def command(self) -> list[str]:
+        """The server's command line; ``self.port`` is already chosen."""
+
+    @abstractmethod
+    def ready(self) -> bool:
+        """Whether the server answers requests yet (a cheap probe; False while starting)."""
+
+    def after_start(self) -> None:  # noqa: B027 - an optional hook, not an abstract step
+        """Set up what the tests need once the server answers (e.g. create a database)."""
+
+    def _run_as(self) -> pwd.struct_passwd | None:
+        """The account to switch to, or None to keep ours."""
+        if self.user is None or os.geteuid() != 0:
+            return None
+        try:
+            return pwd.getpwnam(self.user)
+        except KeyError:
+            raise ServerError(
+                f"{self.name} must not run as root and there is no {self.user!r} user to run "
+                f"it as; {INSTALL_HINT.format(package=self.name)} which creates it"
+            ) from None
+
+    def spawn(
+        self, argv: Sequence[str], *, env: Mapping[str, str] | None = None
+    ) -> subprocess.Popen[bytes]:
+        """Start ``argv`` as the server's user, output appended to the log."""
+        account = self._run_as()
+        prefix: list[str] = []
+        if shutil.which("setpriv"):
+            prefix = ["setpriv", "--pdeathsig", self.stop_signal.name.removeprefix("SIG"), "--"]
+        if self._log is None:
+            self._log = self.log_path.open("ab", buffering=0)
+        return subprocess.Popen(
+            [*prefix, *argv],
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            cwd=self.workdir,
+            env={**os.environ, "LC_ALL": "C", **(env or {})},
+            user=account.pw_uid if account else None,
+            group=account.pw_gid if account else None,
+            extra_groups=[] if account else None,
+            start_new_session=True,  # a Ctrl-C in the terminal reaches pytest, not the server
+        )
+
+    def run(self, argv: Sequence[str], *, timeout: float = 120.0) -> None:
+        """Run a setup command to the end as the server's user; raise with the log if it fails."""
+        self.log(f"$ {' '.join(argv)}")
+        process = self.spawn(argv)
+        try:
+            code = process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            raise ServerError(
+                f"{argv[0]} took over {timeout:g} s:\n{tail(self.log_path)}"
+            ) from None
+        if code != 0:
+            raise ServerError(f"{argv[0]} failed (exit {code}):\n{tail(self.log_path)}")
+
+    def log(self, line: str) -> None:
+        """Add a line of our own to the server log (commands run, restarts)."""
+        if self._log is None:
+            self._log = self.log_path.open("ab", buffering=0)
+        self._log.write(f"[tests.servers] {line}\n".encode())
+
+    def start(self) -> Self:
+        """Make the work dir, prepare it, start the server and wait until it is ready."""
+        if self.process is not None:
+            raise ServerError(f"{self.name} is already running")
+        account = self._run_as()
+        # Another user must reach the dir: /tmp is world-traversable, $TMPDIR may not be.
+        parent = "/tmp" if account else None
+        self.directory = Path(tempfile.mkdtemp(prefix=f"vizmo-{self.name}-", dir=parent))
+        try:
+            if account:
+                os.chown(self.directory, account.pw_uid, account.pw_gid)
+            self.prepare()
+            self._start_listening()
+            self.after_start()
+        except BaseException:
+            self.stop()
+            raise
+        return self
+
+    def _start_listening(self) -> None:
+        for attempt in range(1, self.port_attempts + 1):
+            self.port = free_port()
+            self.log(f"starting on port {self.port}")
+            self._attempt_start = self.log_path.stat().st_size
+            self.process = self.spawn(self.command())
+            try:
+                wait_until(
+                    self._ready_or_died,
+                    timeout=self.startup_timeout,
+                    describe=lambda: (
+                        f"{self.name} on port {self.port}; its log:\n{tail(self.log_path)}"
+                    ),
+                )
+                return
+            except _PortTakenError:
+                self.process = None
+                if attempt == self.port_attempts:
+                    raise ServerError(
+                        f"{self.name}: port taken {attempt} times in a row; its log:\n"
+                        f"{tail(self.log_path)}"
+                    ) from None
+            except TimeoutError as error:
+                raise ServerError(str(error)) from None
+
+    def _ready_or_died(self) -> bool:
+        assert self.process is not None
+        code = self.process.poll()
+        if code is not None:
+            with self.log_path.open("rb") as log:
+                log.seek(self._attempt_start)
+                if b"already in use" in log.read():
+                    raise _PortTakenError
+            raise ServerError(
+                f"{self.name} exited with code {code} while starting; its log:\n"
+                f"{tail(self.log_path)}"
+            )
+        try:
+            return self.ready()
+        except self.probe_errors:
+            return False
+
+    def stop(self) -> None:
+        """End the server (``stop_signal``, then SIGKILL after ``stop_timeout``), remove the dir."""
+        process, self.process = self.process, None
+        if process is not None and process.poll() is None:
+            process.send_signal(self.stop_signal)
+            try:
+                process.wait(self.stop_timeout)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+        if self.directory is not None:
+            shutil.rmtree(self.directory, ignore_errors=True)
+            self.directory = None
+
+    def __enter__(self) -> Self:
+        return self.start()
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.stop()
+
+
+class _PortTakenError(Exception):
+    """The server lost the race for its port to another process; try another port."""
+
+
+def _version_key(path: Path) -> tuple[int, ...]:
+    return tuple(int(part) for part in re.findall(r"\d+", path.parent.parent.name)) or (0,)
+
+
+def find_postgres_bindir(root: Path = POSTGRES_ROOT) -> Path:
+    """The bin dir of the newest PostgreSQL in Debian's layout (``root/<ver>/bin``)."""
+    found = [
+        initdb.parent
+        for initdb in sorted(root.glob("*/bin/initdb"), key=_version_key)
+        if (initdb.parent / "postgres").is_file()
+    ]
+    if not found:
+        raise ServerError(
+            f"no PostgreSQL server binaries under {root}/<version>/bin; "
+            f"{INSTALL_HINT.format(package='postgresql')}"
+        )
+    return found[-1]
+
+
+class PostgresServer(ServerProcess):
+    """A throwaway PostgreSQL cluster on 127.0.0.1, tuned for speed over durability.
+
+    ``url`` points at the database ``vizmo_test``; ``create_database()`` makes more, one per test.
+    Authentication is ``trust`` as the superuser ``postgres``: the server listens only on
+    loopback and a socket dir inside its private temp dir.
+    """
+
+    name = "postgresql"
+    user = "postgres"  # PostgreSQL refuses to run as root; Debian's package creates this user
+    stop_signal = signal.SIGQUIT  # immediate shutdown: nothing here needs to survive
+    probe_errors = (OSError, psycopg.Error)
+    database = "vizmo_test"
+    superuser = "postgres"
+    settings: Mapping[str, str] = {
+        "fsync": "off",
+        "synchronous_commit": "off",
+        "full_page_writes": "off",
+        "max_connections": "100",
+        "shared_buffers": "32MB",  # one server per xdist worker: keep each small
+        "listen_addresses": "127.0.0.1",
+    }
+
+    def __init__(
+        self, *, root: Path = POSTGRES_ROOT, settings: Mapping[str, str] | None = None
+    ) -> None:
+        super().__init__()
+        self.bindir = find_postgres_bindir(root)
+        self.settings = {**self.settings, **(settings or {})}
+
+    @property
+    def data_dir(self) -> Path:
+        return self.workdir / "data"
+
+    @property
+    def socket_dir(self) -> Path:
+        return self.workdir / "socket"
+
+    @property
+    def url(self) -> str:
+        """SQLAlchemy URL of the test database, e.g. for ``create_engine``."""
+        return self.database_url(self.database)
+
+    def database_url(self, database: str) -> str:
+        """SQLAlchemy URL (psycopg 3 driver) of a database on this server."""
+        return f"postgresql+psycopg://{self.superuser}@127.0.0.1:{self.port}/{database}"
+
+    def prepare(self) -> None:
+        account = self._run_as()
+        self.socket_dir.mkdir(mode=0o700)
+        if account:
+            os.chown(self.socket_dir, account.pw_uid, account.pw_gid)
+        self.run(
+            [
+                str(self.bindir / "initdb"),
+                f"--pgdata={self.data_dir}",
+                f"--username={self.superuser}",
+                "--auth=trust",
+                "--encoding=UTF8",
+                "--locale=C",
+                "--no-sync",
+            ]
+        )
+
+    def command(self) -> list[str]:
+        settings = {
+            **self.settings,
+            "port": str(self.port),
+            "unix_socket_directories": str(self.socket_dir),
+        }
+        options = [part for key, value in settings.items() for part in ("-c", f"{key}={value}")]
+        return [str(self.bindir / "postgres"), "-D", str(self.data_dir), *options]
+
+    def connect(self, database: str = "postgres") -> psycopg.Connection[tuple[object, ...]]:
+        """A psycopg autocommit connection as the superuser, for administration."""
+        return psycopg.connect(
+            host="127.0.0.1",
+            port=self.port,
+            user=self.superuser,
+            dbname=database,
+            connect_timeout=2,
+            autocommit=True,
+        )
+
+    def ready(self) -> bool:
+        with self.connect() as connection:
+            connection.execute("SELECT 1")
+        return True
+
+    def after_start(self) -> None:
+        self.create_database(self.database)
+
+    def create_database(self, name: str | None = None) -> str:
+        """Create an empty database (a unique name unless given) and return its name."""
+        name = name or f"test_{uuid.uuid4().hex[:16]}"
+        with self.connect() as connection:
+            connection.execute(
+                sql.SQL("CREATE DATABASE {} TEMPLATE template0").format(sql.Identifier(name))
+            )
+        return name
+
+    def drop_database(self, name: str) -> None:
+        """Drop a database, ending any sessions still connected to it."""
+        with self.connect() as connection:
+            connection.execute(
+                sql.SQL("DROP DATABASE IF EXISTS {} WITH (FORCE)").format(sql.Identifier(name))
+            )

@@ -1,0 +1,128 @@
+"""``vizmo serve`` as a real process: it starts (seeding the demo workspaces on the first
+start), answers over HTTP, and stops cleanly on SIGTERM."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx2
+import pytest
+
+from tests.servers import free_port, tail, wait_until
+
+PASSWORD = "serve-admin-password"
+STARTUP_TIMEOUT = 30.0
+"""Seconds the first start may take: migrations, the admin, and planning the three demos
+(about 10 s on an idle machine)."""
+
+
+class Served:
+    def __init__(self, url: str, process: subprocess.Popen[bytes], log: Path) -> None:
+        self.url, self.process, self.log = url, process, log
+
+
+@pytest.fixture
+def served(tmp_path: Path) -> Iterator[Served]:
+    port = free_port()
+    env = {key: value for key, value in os.environ.items() if not key.startswith("VIZMO_")}
+    env["VIZMO_ADMIN_PASSWORD"] = PASSWORD
+    log = tmp_path / "serve.log"
+    command = [sys.executable, "-m", "vizmo.cli", "serve", "--port", str(port)]
+    command += ["--data", str(tmp_path / "data")]
+    with log.open("wb") as output:
+        process = subprocess.Popen(
+            command, stdin=subprocess.DEVNULL, stdout=output, stderr=subprocess.STDOUT, env=env
+        )
+    server = Served(f"http://127.0.0.1:{port}", process, log)
+
+    def healthy() -> bool:
+        if process.poll() is not None:
+            raise RuntimeError(f"vizmo serve exited with {process.returncode}:\n{tail(log)}")
+        try:
+            return httpx2.get(f"{server.url}/api/v1/health", timeout=2).status_code == 200
+        except httpx2.TransportError:
+            return False
+
+    try:
+        wait_until(
+            healthy,
+            timeout=STARTUP_TIMEOUT,
+            describe=lambda: f"vizmo serve on port {port}:\n{tail(log)}",
+            interval=0.2,
+        )
+        yield server
+    finally:
+        if process.poll() is None:
+            process.terminate()
+            try:
+                process.wait(15)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+                raise AssertionError(f"vizmo serve ignored SIGTERM:\n{tail(log)}") from None
+    # uvicorn shuts down, then re-raises the signal so the exit status tells of it
+    assert process.returncode in (0, -signal.SIGTERM), f"exit {process.returncode}:\n{tail(log)}"
+    text = log.read_text()
+    assert "Application shutdown complete" in text and "Traceback" not in text, tail(log)
+
+
+def test_serve_answers_over_http(served: Served) -> None:
+    with httpx2.Client(base_url=served.url, timeout=30) as client:
+        health = client.get("/api/v1/health")
+        assert health.json()["status"] == "ok" and health.json()["database"] == "sqlite"
+        assert client.get("/api/v1/workspaces").status_code == 401
+
+        login = client.post("/api/v1/auth/login", json={"username": "admin", "password": PASSWORD})
+        assert login.status_code == 200, login.text
+        assert client.cookies.get("vizmo_session") and client.cookies.get("vizmo_csrf")
+        client.headers["X-CSRF-Token"] = client.cookies["vizmo_csrf"]
+
+        demos = client.get("/api/v1/workspaces").json()
+        assert sorted(item["name"] for item in demos) == ["arm", "maze", "narrow"]
+        assert all(item["role"] == "owner" for item in demos)
+        for demo in demos:
+            listed = client.get(f"/api/v1/workspaces/{demo['id']}/files").json()
+            names = {item["path"] for item in listed}
+            assert "vizmo-scene.json" in names and f"{demo['name']}.env" in names
+            assert f"{demo['name']}.query" in names
+        narrow = next(item for item in demos if item["name"] == "narrow")
+        files = client.get(f"/api/v1/workspaces/{narrow['id']}/files").json()
+        suffixes = {Path(item["path"]).suffix for item in files}
+        assert {".env", ".map", ".path", ".query", ".json"} <= suffixes
+        scene = client.get(f"/api/v1/workspaces/{narrow['id']}/files/vizmo-scene.json")
+        opens = json.loads(scene.content)["open"]
+        assert opens == {
+            "env": "narrow.env",
+            "map": "narrow.map",
+            "path": "narrow.path",
+            "query": "narrow.query",
+        }
+
+        created = client.post("/api/v1/workspaces", json={"name": "smoke"})
+        assert created.status_code == 201, created.text
+        workspace = created.json()["id"]
+        uploaded = client.post(
+            f"/api/v1/workspaces/{workspace}/files",
+            files=[
+                ("files", ("env/a.env", b"first", "application/octet-stream")),
+                ("files", ("b.txt", b"second", "text/plain")),
+            ],
+        )
+        assert uploaded.status_code == 201, uploaded.text
+        listed = client.get(f"/api/v1/workspaces/{workspace}/files").json()
+        assert [item["path"] for item in listed] == ["b.txt", "env/a.env"]
+        got = client.get(f"/api/v1/workspaces/{workspace}/files/env/a.env")
+        assert got.status_code == 200 and got.content == b"first"
+
+        openapi = client.get("/api/v1/openapi.json")
+        assert openapi.status_code == 200
+        assert "/api/v1/workspaces/{workspace_id}/files" in openapi.json()["paths"]
+        docs = client.get("/api/v1/docs")
+        assert docs.status_code == 200 and docs.headers["content-type"].startswith("text/html")
+        assert "swagger" in docs.text.lower()
