@@ -156,7 +156,7 @@ def test_decode_errors(kind: str) -> None:
     data, _ = encoded_samples()[kind]
     layout = BUFFER_LAYOUTS[kind]
     with pytest.raises(ValueError, match="magic"):
-        decode_with_layout(layout, b"XXXX" + data[4:])
+        decode_with_layout(layout, b"ZZZZ" + data[4:])
     with pytest.raises(ValueError, match="version 2"):
         decode_with_layout(layout, data[:4] + struct.pack("<I", 2) + data[8:])
     with pytest.raises(ValueError, match="truncated"):

@@ -304,6 +304,10 @@ def test_scene_roadmap_and_path() -> None:
     assert not doc.path.link_poses
     alone = scene_document(env, roadmap=roadmap).roadmap
     assert alone is not None and alone.path_nodes == []
+    # A path file that names no nodes: the nodes it passes through, not those it passes near.
+    between = np.array([[0.0, 0], [0.5, 0], [1, 0], [2, 1e-3], [3, 3]])
+    matched = scene_document(env, roadmap=roadmap, path=Path(configs={0: between})).roadmap
+    assert matched is not None and matched.path_nodes == [0, 1, 3]
     with pytest.raises(ValueError, match="robot 2 does not exist"):
         scene_document(env, roadmap=Roadmap.from_arrays(np.array([1]), configs[:1], robot=2))
 

@@ -255,10 +255,22 @@ def with_size(data: bytes, declared: int) -> bytes:
     return bytes(patched)
 
 
+def flagged_entry(*, flags: int = 0, compression: int = zipfile.ZIP_STORED) -> bytes:
+    """A stored entry whose headers claim encryption or an unknown compression method
+    (zipfile writes neither, so the header fields are patched)."""
+    data = bytearray(zip_of({"secret.txt": b"hidden"}))
+    local, central = data.index(b"PK\x03\x04"), data.index(b"PK\x01\x02")
+    for header, offset in ((local, 6), (central, 8)):  # flags, then the method after them
+        struct.pack_into("<HH", data, header + offset, flags, compression)
+    return bytes(data)
+
+
 @pytest.mark.parametrize(
     ("data", "message"),
     [
         (b"not a zip", "not a zip"),
+        (flagged_entry(flags=0x1), "encrypted"),
+        (flagged_entry(compression=99), "unsupported compression"),
         (zip_of({"../evil": b"x"}), "'..'"),
         (zip_of({"a/../../evil": b"x"}), "'..'"),
         (zip_of({"/etc/passwd": b"x"}), "absolute"),

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 from pydantic import BaseModel, Field
+from scipy.spatial import cKDTree
 
 from vizmo.collision.world import body_name
 from vizmo.kinematics.forward import KinematicTree, geometry_transforms, recentring_offsets
@@ -202,15 +203,31 @@ def _scene_bounds(environment: Environment, matrices: np.ndarray) -> list[list[f
     return box
 
 
+NODE_MATCH = 1e-6
+"""How close a path frame must be to a roadmap node to count as passing through it."""
+
+
+def path_node_rows(roadmap: Roadmap, path: Path) -> np.ndarray:
+    """The roadmap rows the path used: by the node ids it names, or, for path files that
+    name none (PMPL's ``.path`` cannot), the nodes whose configurations the path passes
+    through: a PRM path runs from node to node, interpolated between."""
+    ids = path.node_ids.get(roadmap.robot) if path.node_ids else None
+    if ids is not None:
+        return np.flatnonzero(np.isin(roadmap.ids, ids[ids >= 0]))
+    frames = path.configs.get(roadmap.robot)
+    if frames is None or len(frames) == 0 or roadmap.node_count == 0:
+        return np.zeros(0, np.int64)
+    if frames.shape[1] != roadmap.configs.shape[1]:
+        return np.zeros(0, np.int64)
+    distance, rows = cKDTree(roadmap.configs).query(frames, distance_upper_bound=NODE_MATCH)
+    matched: np.ndarray = np.asarray(rows)[np.isfinite(distance)]
+    return np.unique(matched)
+
+
 def _scene_roadmap(roadmap: Roadmap, path: Path | None) -> SceneRoadmap:
     components = components_by_size(roadmap)
     sizes = np.bincount(components) if len(components) else np.zeros(0, np.int64)
-    ids = path.node_ids.get(roadmap.robot) if path and path.node_ids else None
-    rows = (
-        np.zeros(0, np.int64)
-        if ids is None
-        else np.flatnonzero(np.isin(roadmap.ids, ids[ids >= 0]))
-    )
+    rows = np.zeros(0, np.int64) if path is None else path_node_rows(roadmap, path)
     return SceneRoadmap(
         robot=roadmap.robot,
         nodes=roadmap.node_count,

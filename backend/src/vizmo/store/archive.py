@@ -8,11 +8,17 @@ from __future__ import annotations
 import io
 import stat
 import zipfile
+import zlib
 
 from vizmo.store.errors import InvalidInputError
 from vizmo.store.names import workspace_path
 
 MAX_ENTRIES = 10_000
+ENCRYPTED = 0x1
+"""The general-purpose flag bit of an encrypted entry."""
+COMPRESSIONS = frozenset(
+    {zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile.ZIP_LZMA}
+)
 
 
 def read_zip(data: bytes, *, max_total: int, name: str = "archive") -> list[tuple[str, bytes]]:
@@ -37,12 +43,20 @@ def read_zip(data: bytes, *, max_total: int, name: str = "archive") -> list[tupl
             if stat.S_IFMT(mode) and not stat.S_ISREG(mode):
                 kind = "a symlink" if stat.S_ISLNK(mode) else "not a regular file"
                 raise InvalidInputError(f"{name}: {entry.filename!r} is {kind}", file=name)
+            if entry.flag_bits & ENCRYPTED:
+                raise InvalidInputError(f"{name}: {entry.filename!r} is encrypted", file=name)
+            if entry.compress_type not in COMPRESSIONS:
+                raise InvalidInputError(
+                    f"{name}: {entry.filename!r} uses an unsupported compression "
+                    f"({entry.compress_type})",
+                    file=name,
+                )
             path = workspace_path(entry.filename)
             if path in files:
                 raise InvalidInputError(f"{name}: {path!r} appears twice", file=name)
             try:
                 content = _bounded_read(archive, entry)
-            except (zipfile.BadZipFile, NotImplementedError, OSError, EOFError) as error:
+            except (zipfile.BadZipFile, zlib.error, OSError, EOFError) as error:
                 raise InvalidInputError(
                     f"{name}: cannot unpack {path!r}: {error}", file=name
                 ) from error

@@ -128,8 +128,11 @@ def _selection(found: loaded.Checkout, opened: Opened) -> SceneFiles:
     return SceneFiles(env=env, map=opened.map, path=opened.path, query=opened.query)
 
 
-def _buffer_url(workspace_id: str, kind: str, files: SceneFiles, **extra: str) -> str:
-    params = {k: v for k, v in files.model_dump().items() if v is not None} | extra
+def _buffer_url(workspace_id: str, kind: str, files: SceneFiles, *names: str, **extra: str) -> str:
+    """The URL of a buffer, naming only the files it is made from (so it is shared by the
+    scenes that differ in the others)."""
+    chosen = files.model_dump()
+    params = {name: chosen[name] for name in names if chosen[name] is not None} | extra
     return f"/api/v1/workspaces/{workspace_id}/buffers/{kind}?{urlencode(params)}"
 
 
@@ -161,10 +164,14 @@ def get_scene(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> Sc
         raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
     ws, files = access.workspace.id, scene.files
     buffers = SceneBuffers(
-        meshes={m.key: _buffer_url(ws, "mesh", files, key=m.key) for m in document.meshes},
-        roadmap=None if roadmap is None else _buffer_url(ws, "roadmap", files),
-        roadmap_configs=None if roadmap is None else _buffer_url(ws, "roadmap-configs", files),
-        path=None if robot_path is None else _buffer_url(ws, "path", files),
+        meshes={m.key: _buffer_url(ws, "mesh", files, "env", key=m.key) for m in document.meshes},
+        roadmap=None if roadmap is None else _buffer_url(ws, "roadmap", files, "env", "map"),
+        roadmap_configs=None
+        if roadmap is None
+        else _buffer_url(ws, "roadmap-configs", files, "env", "map"),
+        path=None
+        if robot_path is None
+        else _buffer_url(ws, "path", files, "env", "map", "path", "query"),
     )
     return SceneResponse(
         files=files, version=scene.found.fingerprint, document=document, buffers=buffers

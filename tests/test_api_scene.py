@@ -1,0 +1,259 @@
+"""The scene and compute routes against the domain functions they serve: the document and
+every buffer equal what ``vizmo.scene`` makes of the same files, the computations equal the
+collision and kinematics calls made directly, and bad requests get 4xx JSON.
+
+These routes do not depend on the database, so they run on SQLite only."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from tests import api_support
+from tests.api_support import API, Api, error_of, make_app, scene_files, upload
+from vizmo.collision import CollisionWorld, check_batch, check_edges
+from vizmo.collision.clearance import clearance
+from vizmo.demo.scenes import narrow
+from vizmo.formats import query as query_format
+from vizmo.formats.registry import read_environment, read_path, read_roadmap
+from vizmo.kinematics.forward import body_transforms, geometry_transforms, recentring_offsets
+from vizmo.scene import (
+    decode_mesh,
+    decode_path_frames,
+    decode_roadmap,
+    decode_roadmap_configs,
+    path_buffer,
+    roadmap_buffer,
+    scene_document,
+)
+
+fast_passwords = api_support.fast_passwords
+OPENED = {"env": "narrow.env", "map": "narrow.map", "path": "narrow.path", "query": "narrow.query"}
+
+
+@pytest.fixture
+def started(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
+    with Api(make_app(tmp_path / "data", None)) as api:
+        client = api.token_client("sceneuser")
+        workspace = api.create_workspace(client)
+        assert upload(client, workspace, scene_files()).status_code == 201
+        yield api, client, workspace
+
+
+@pytest.fixture
+def local(tmp_path: Path) -> Path:
+    """The same files on disk, read by the domain code directly."""
+    folder = tmp_path / "local"
+    folder.mkdir()
+    for name, content in scene_files().items():
+        (folder / name).write_bytes(content)
+    return folder
+
+
+def test_the_scene_is_the_document_of_its_files(
+    started: tuple[Api, TestClient, str], local: Path
+) -> None:
+    _api, client, workspace = started
+    response = client.get(f"{API}/workspaces/{workspace}/scene", params=OPENED)
+    assert response.status_code == 200, response.text
+    scene = response.json()
+    environment = read_environment(local / "narrow.env")
+    expected = scene_document(
+        environment,
+        queries=query_format.read(local / "narrow.query", environment=environment),
+        roadmap=read_roadmap(local / "narrow.map", environment=environment),
+        path=read_path(local / "narrow.path", environment=environment),
+    )
+    assert scene["document"] == json.loads(expected.model_dump_json())
+    assert scene["files"] == OPENED
+    assert set(scene["buffers"]["meshes"]) == {"robot.g", "plate.g"}
+    assert scene["document"]["roadmap"]["path_nodes"] == [0, 1], "the path runs node to node"
+
+
+def test_buffers_decode_to_the_domain_buffers(
+    started: tuple[Api, TestClient, str], local: Path
+) -> None:
+    _api, client, workspace = started
+    scene = client.get(f"{API}/workspaces/{workspace}/scene", params=OPENED).json()
+    buffers = scene["buffers"]
+    environment = read_environment(local / "narrow.env")
+    roadmap = read_roadmap(local / "narrow.map", environment=environment)
+    path = read_path(local / "narrow.path", environment=environment)
+    for key, url in buffers["meshes"].items():
+        positions, indices = decode_mesh(client.get(url).content)
+        np.testing.assert_allclose(positions, environment.meshes[key].vertices, rtol=1e-6)
+        assert indices.tolist() == environment.meshes[key].faces.tolist()
+    fetched = client.get(buffers["roadmap"])
+    assert fetched.headers["content-type"] == "application/octet-stream"
+    assert fetched.content == roadmap_buffer(environment, roadmap)
+    assert decode_roadmap(fetched.content)[1].tolist() == [[0, 1]]
+    configs = decode_roadmap_configs(client.get(buffers["roadmap_configs"]).content)
+    np.testing.assert_allclose(configs, roadmap.configs, rtol=1e-6)
+    frames = client.get(buffers["path"]).content
+    assert frames == path_buffer(environment, path)
+    assert decode_path_frames(frames).shape == (2, 3, 7)
+
+
+def test_buffers_revalidate_with_their_etag(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    url = client.get(f"{API}/workspaces/{workspace}/scene", params=OPENED).json()["buffers"][
+        "roadmap"
+    ]
+    first = client.get(url)
+    etag = first.headers["etag"]
+    assert client.get(url, headers={"If-None-Match": etag}).status_code == 304
+    stale = client.put(
+        f"{API}/workspaces/{workspace}/files/notes.txt",
+        content=b"any change to the workspace",
+        headers={"If-None-Match": "*"},
+    )
+    assert stale.status_code == 201
+    again = client.get(url, headers={"If-None-Match": etag})
+    assert again.status_code == 200 and again.content == first.content
+
+
+def test_the_saved_scene_opens_by_default(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    base = f"{API}/workspaces/{workspace}"
+    only_env = client.get(f"{base}/scene").json()
+    assert only_env["files"] == {"env": "narrow.env", "map": None, "path": None, "query": None}
+    saved = json.dumps({"open": {"env": "narrow.env", "map": "narrow.map"}}).encode()
+    put = client.put(f"{base}/files/vizmo-scene.json", content=saved, headers={"If-Match": '"0"'})
+    assert put.status_code == 201, put.text
+    opened = client.get(f"{base}/scene").json()
+    assert opened["files"]["map"] == "narrow.map" and opened["document"]["roadmap"]["nodes"] == 2
+    client.put(f"{base}/files/vizmo-scene.json", content=b"{not json", headers={"If-Match": '"1"'})
+    broken = error_of(client.get(f"{base}/scene"), 422)
+    assert broken["file"] == "vizmo-scene.json"
+
+
+def test_scene_errors(started: tuple[Api, TestClient, str]) -> None:
+    api, client, workspace = started
+    base = f"{API}/workspaces/{workspace}"
+    assert error_of(client.get(f"{base}/scene", params={"env": "nope.env"}), 404)
+    client.put(f"{base}/files/bad.env", content=b"garbage\n", headers={"If-None-Match": "*"})
+    bad = error_of(client.get(f"{base}/scene", params={"env": "bad.env"}), 422)
+    assert (bad["error"], bad["file"], bad["line"]) == ("format_error", "bad.env", 1)
+    assert "/data/" not in bad["message"], "errors name workspace paths, not the server's"
+    error_of(client.get(f"{base}/buffers/roadmap", params={"env": "narrow.env"}), 422)
+    error_of(client.get(f"{base}/buffers/mesh", params={"env": "narrow.env", "key": "x.g"}), 404)
+    empty = api.create_workspace(client)
+    assert error_of(client.get(f"{API}/workspaces/{empty}/scene"), 404)
+
+
+def random_configs(count: int, seed: int = 3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.concatenate(
+        [rng.uniform([-7, -3.5, -7], [7, 3.5, 7], (count, 3)), rng.uniform(-3, 3, (count, 3))],
+        axis=1,
+    )
+
+
+def test_collision_equals_check_batch(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    configs = random_configs(200)
+    body = {"env": "narrow.env", "robots": {"0": configs.tolist()}}
+    response = client.post(f"{API}/workspaces/{workspace}/compute/collision", json=body)
+    assert response.status_code == 200, response.text
+    expected = check_batch(CollisionWorld(narrow().environment), {0: configs})
+    assert response.json()["valid"] == expected.valid.tolist()
+    assert expected.collisions is not None
+    assert response.json()["collisions"] == [[list(p) for p in c] for c in expected.collisions]
+    assert 0 < sum(expected.valid) < len(configs), "both kinds among the samples"
+    unnamed = client.post(
+        f"{API}/workspaces/{workspace}/compute/collision", json={**body, "names": False}
+    ).json()
+    assert unnamed["collisions"] is None and unnamed["valid"] == expected.valid.tolist()
+
+
+def test_kinematics_equals_forward_kinematics(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    configs = random_configs(5)
+    body = {"env": "narrow.env", "robots": {"0": configs.tolist()}}
+    result = client.post(f"{API}/workspaces/{workspace}/compute/kinematics", json=body).json()
+    environment = narrow().environment
+    robot = environment.multibodies[0]
+    expected = geometry_transforms(
+        body_transforms(robot, configs), recentring_offsets(robot, environment.meshes)
+    )
+    assert result["bodies"] == ["robot/0"]
+    got = np.array(result["matrices"]).reshape(5, 1, 4, 4).swapaxes(-1, -2)
+    np.testing.assert_allclose(got, expected, atol=1e-12)
+
+
+def test_edges_and_clearance_equal_the_direct_calls(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    world = CollisionWorld(narrow().environment)
+    starts, goals = random_configs(20, seed=4), random_configs(20, seed=5)
+    body = {"env": "narrow.env", "starts": {"0": starts.tolist()}, "goals": {"0": goals.tolist()}}
+    edges = client.post(f"{API}/workspaces/{workspace}/compute/edges", json=body).json()
+    expected = check_edges(world, {0: starts}, {0: goals})
+    assert edges["valid"] == expected.valid.tolist()
+    assert edges["steps"] == expected.steps.tolist()
+    first = [None if np.isnan(t) else t for t in expected.first_invalid.tolist()]
+    assert edges["first_invalid"] == pytest.approx(first)
+    configs = random_configs(4, seed=6)
+    measured = client.post(
+        f"{API}/workspaces/{workspace}/compute/clearance",
+        json={"env": "narrow.env", "robots": {"0": configs.tolist()}},
+    ).json()
+    direct = clearance(world, {0: configs})
+    assert measured["distance"] == pytest.approx(direct.distance.tolist())
+    assert measured["pairs"] == [list(p) if p else None for p in direct.pairs]
+
+
+def test_compute_sees_a_new_revision_of_the_environment(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    base = f"{API}/workspaces/{workspace}"
+    inside_plate = {"env": "narrow.env", "robots": {"0": [[0, 0.75, 0, 0, 0, 0]]}}
+    assert client.post(f"{base}/compute/collision", json=inside_plate).json()["valid"] == [False]
+    text = client.get(f"{base}/files/narrow.env").text
+    head = client.get(f"{base}/files/narrow.env").headers["etag"]
+    moved = text.replace("plate.g", "robot.g")  # the plates become small cubes
+    saved = client.put(
+        f"{base}/files/narrow.env", content=moved.encode(), headers={"If-Match": head}
+    )
+    assert saved.status_code == 200, saved.text
+    away = {"env": "narrow.env", "robots": {"0": [[0, 1.6, 0, 0, 0, 0]]}}
+    assert client.post(f"{base}/compute/collision", json=away).json()["valid"] == [True]
+
+
+@pytest.mark.parametrize(
+    ("robots", "status", "fragment"),
+    [
+        ({"0": [[0, 0, 0]]}, 422, "has 3 values; it needs 6"),
+        ({"5": [[0, 0, 0, 0, 0, 0]]}, 422, "no robot 5"),
+        ({"0": []}, 422, "at least one configuration"),
+        ({}, 422, "at least one configuration"),
+        ({"0": [[0, 0, 0, 0, 0, "x"]]}, 422, "robots"),
+    ],
+)
+def test_bad_compute_requests_are_refused(
+    started: tuple[Api, TestClient, str], robots: dict[str, object], status: int, fragment: str
+) -> None:
+    _api, client, workspace = started
+    response = client.post(
+        f"{API}/workspaces/{workspace}/compute/collision",
+        json={"env": "narrow.env", "robots": robots},
+    )
+    assert fragment in error_of(response, status)["message"]
+
+
+def test_non_finite_and_oversized_batches_are_refused(
+    started: tuple[Api, TestClient, str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _api, client, workspace = started
+    url = f"{API}/workspaces/{workspace}/compute/collision"
+    nan = b'{"env": "narrow.env", "robots": {"0": [[NaN, 0, 0, 0, 0, 0]]}}'
+    response = client.post(url, content=nan, headers={"content-type": "application/json"})
+    assert response.status_code == 422 and set(response.json()) == api_support.ERROR_KEYS
+    monkeypatch.setattr("vizmo.api.routes.compute.MAX_BATCH", 3)
+    big = {"env": "narrow.env", "robots": {"0": random_configs(4).tolist()}}
+    assert "at most 3" in error_of(client.post(url, json=big), 413)["message"]
