@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from vizmo.commands import plan
 from vizmo.errors import FormatError
 
 EXIT_BAD_INPUT = 2
@@ -120,6 +121,8 @@ def build_parser() -> _Parser:
     serve.add_argument("--port", type=int, default=8000)
     serve.add_argument("--data", default="data", help="the data folder (database, files)")
     serve.set_defaults(run=_serve)
+
+    plan.register(commands)
     return parser
 
 

@@ -24,7 +24,8 @@ import numpy as np
 from vizmo.demo.scenes import Demo, arm, maze, narrow
 from vizmo.formats import byu, env, path, query, roadmap
 from vizmo.model import Query, QuerySet
-from vizmo.planning.run import plan
+from vizmo.planning.request import PlanRequest
+from vizmo.planning.run import plan_request
 
 SEED = 2
 """The seed of every demo's PRM run (one that solves the maze in about 0.2 s)."""
@@ -94,14 +95,8 @@ def _workspace(spec: _Spec) -> DemoWorkspace:
     files[env_name] = env.dumps(environment).encode()
     files[query_name] = query.dumps(demo.queries, environment).encode()
     opens = {"env": env_name, "query": query_name}
-    result = plan(
-        environment,
-        demo.queries,
-        planner="PRM",
-        time_limit=TIME_LIMIT,
-        seed=SEED,
-        milestones=spec.milestones,
-    )
+    request = PlanRequest(planner="PRM", time_limit=TIME_LIMIT, seed=SEED)
+    result = plan_request(environment, demo.queries, request, milestones=spec.milestones)
     if result.exact and result.path is not None:
         map_name, path_name = f"{demo.name}.map", f"{demo.name}.path"
         graph = result.roadmap.model_copy(update={"env_file": env_name})

@@ -17,6 +17,7 @@ Units of cfg values: see :mod:`vizmo.formats.cfg`.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -34,6 +35,7 @@ from vizmo.formats.cfg import (
     token_lines,
 )
 from vizmo.formats.numbers import unscale
+from vizmo.formats.roadmap import comment_lines
 from vizmo.formats.textio import read_text, write_text_atomic
 from vizmo.formats.tokens import Token, is_integer
 from vizmo.model import Environment, Path, PathVariant
@@ -113,10 +115,17 @@ def read(path: str | os.PathLike[str], environment: Environment | None = None) -
 
 
 def dumps(
-    path: Path, environment: Environment | None = None, variant: PathVariant | None = None
+    path: Path,
+    environment: Environment | None = None,
+    variant: PathVariant | None = None,
+    comments: Sequence[str] = (),
 ) -> str:
     """The path as ``variant``: 2012 unless given (pass ``path.variant`` to write a file back
-    in its own version), or 20001022 for a path that holds only per-link poses."""
+    in its own version), or 20001022 for a path that holds only per-link poses.
+
+    ``comments``: lines of text written as ``# text`` after the frames, which reading skips
+    (at the end, so that readers that take the first three lines by position, as PMPL's,
+    still read the file)."""
     if variant is None:
         only_poses = path.link_poses is not None and not path.configs
         variant = PathVariant.V20001022 if only_poses else PathVariant.V2012
@@ -136,6 +145,7 @@ def dumps(
         second = str(max(len(path.configs), 1))
         rows = interleave(path.configs, CfgUnits(environment), indexed)
     lines = [f"{MAGIC}   Path Version {variant.value}", second, str(len(rows)), *rows]
+    lines += comment_lines(comments)
     return "".join(line + "\n" for line in lines)
 
 
@@ -144,5 +154,6 @@ def write(
     target: str | os.PathLike[str],
     environment: Environment | None = None,
     variant: PathVariant | None = None,
+    comments: Sequence[str] = (),
 ) -> None:
-    write_text_atomic(target, dumps(path, environment, variant))
+    write_text_atomic(target, dumps(path, environment, variant, comments))

@@ -733,21 +733,37 @@ def _legacy_header(roadmap: Roadmap) -> list[str]:
     return lines
 
 
+def comment_lines(comments: Sequence[str]) -> list[str]:
+    """``# text`` lines (what the readers skip); a comment must be one line."""
+    for text in comments:
+        if "\n" in text or "\r" in text:
+            raise ValueError(f"a comment must be one line: {text!r}")
+    return [f"# {text}".rstrip() for text in comments]
+
+
 def dumps(
-    roadmap: Roadmap, environment: Environment | None = None, variant: MapVariant = "current"
+    roadmap: Roadmap,
+    environment: Environment | None = None,
+    variant: MapVariant = "current",
+    comments: Sequence[str] = (),
 ) -> str:
     """The current variant, or the legacy one (sections from :attr:`Roadmap.legacy`, version
-    041805 with empty sections if the roadmap has none; intermediates are dropped)."""
+    041805 with empty sections if the roadmap has none; intermediates are dropped).
+
+    ``comments``: lines of text written as ``# text`` before the graph (first in a current
+    map, after the version line in a legacy one), which reading skips."""
     if variant not in MAP_VARIANTS:
         raise ValueError(f"unknown map variant {variant!r}: expected one of {MAP_VARIANTS}")
     units = CfgUnits(environment)
+    notes = comment_lines(comments)
     if variant == "legacy":
-        lines = [*_legacy_header(roadmap), *_graph_lines(roadmap, units, legacy=True)]
+        version, *header = _legacy_header(roadmap)
+        lines = [version, *notes, *header, *_graph_lines(roadmap, units, legacy=True)]
     else:
         envfile = [] if roadmap.env_file is None else [roadmap.env_file]
         if envfile:
             envfile = ["#####ENVFILESTART#####", *envfile, "#####ENVFILESTOP#####"]
-        lines = [*envfile, *_graph_lines(roadmap, units, legacy=False)]
+        lines = [*notes, *envfile, *_graph_lines(roadmap, units, legacy=False)]
     return "".join(line + "\n" for line in lines)
 
 
@@ -756,5 +772,6 @@ def write(
     path: str | os.PathLike[str],
     environment: Environment | None = None,
     variant: MapVariant = "current",
+    comments: Sequence[str] = (),
 ) -> None:
-    write_text_atomic(path, dumps(roadmap, environment, variant))
+    write_text_atomic(path, dumps(roadmap, environment, variant, comments))

@@ -20,11 +20,11 @@ def workspace_path(raw: str) -> str:
     text = unicodedata.normalize("NFC", raw.replace("\\", "/"))
     if text.startswith("/"):
         raise InvalidInputError(f"absolute file names are not allowed: {raw!r}", name=raw)
-    if len(text) >= 2 and text[1] == ":" and text[0].isalpha():
-        raise InvalidInputError(f"drive letters are not allowed: {raw!r}", name=raw)
     parts = [part for part in text.split("/") if part not in ("", ".")]
     if not parts:
         raise InvalidInputError(f"not a file name: {raw!r}", name=raw)
+    if len(parts[0]) >= 2 and parts[0][1] == ":" and parts[0][0].isalpha():
+        raise InvalidInputError(f"drive letters are not allowed: {raw!r}", name=raw)
     for part in parts:
         if part == "..":
             raise InvalidInputError(f"'..' is not allowed in file names: {raw!r}", name=raw)
