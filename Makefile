@@ -52,8 +52,8 @@ run: install
 	$(BIN)/vizmo serve --host $(HOST) --port $(PORT) --data $(DATA)
 
 lint: install
-	$(BIN)/ruff check backend tests bench
-	$(BIN)/ruff format --check backend tests bench
+	$(BIN)/ruff check backend tests bench examples
+	$(BIN)/ruff format --check backend tests bench examples
 
 typecheck: install
 	$(BIN)/mypy

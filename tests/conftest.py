@@ -8,7 +8,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.servers import PostgresServer
+from tests.servers import PostgresServer, RedisServer
 
 
 @pytest.fixture(scope="session")
@@ -37,3 +37,10 @@ def postgres_database_url(
     name = postgres_server.create_database(f"t_{stem}_{uuid.uuid4().hex[:8]}")
     yield postgres_server.database_url(name)
     postgres_server.drop_database(name)
+
+
+@pytest.fixture(scope="session")
+def redis_server() -> Iterator[RedisServer]:
+    """One Redis server per xdist worker, started on first use, stopped at the end."""
+    with RedisServer() as server:
+        yield server

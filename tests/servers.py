@@ -1,4 +1,4 @@
-"""Real server processes for tests: a generic base, and PostgreSQL on top of it.
+"""Real server processes for tests: a generic base, and PostgreSQL and Redis on top of it.
 
 Tests talk to the same kind of servers production uses (docker-compose.yml), started here as
 plain processes from Debian's packages, which `make test` installs. A missing binary is an error,
@@ -24,6 +24,7 @@ from types import TracebackType
 from typing import IO, Self
 
 import psycopg
+import redis
 from psycopg import sql
 
 POSTGRES_ROOT = Path("/usr/lib/postgresql")
@@ -397,3 +398,58 @@ class PostgresServer(ServerProcess):
             connection.execute(
                 sql.SQL("DROP DATABASE IF EXISTS {} WITH (FORCE)").format(sql.Identifier(name))
             )
+
+
+def find_redis_server() -> str:
+    """The ``redis-server`` binary (Debian's package)."""
+    found = shutil.which("redis-server")
+    if found is None:
+        raise ServerError(f"no redis-server on PATH; {INSTALL_HINT.format(package='redis-server')}")
+    return found
+
+
+class RedisServer(ServerProcess):
+    """A throwaway Redis on 127.0.0.1 that keeps nothing on disk (no snapshots, no AOF).
+
+    ``url(db)`` is the ``redis://`` URL of one of its 16 databases; ``flush(db)`` empties one.
+    """
+
+    name = "redis"
+    stop_signal = signal.SIGTERM
+    probe_errors = (OSError, redis.RedisError)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.binary = find_redis_server()
+
+    def prepare(self) -> None:
+        """Nothing to prepare: the server starts empty and saves nothing."""
+
+    def command(self) -> list[str]:
+        settings = {
+            "port": str(self.port),
+            "bind": "127.0.0.1",
+            "dir": str(self.workdir),
+            "save": "",
+            "appendonly": "no",
+            "daemonize": "no",
+            "databases": "16",
+        }
+        return [
+            self.binary,
+            *(part for key, value in settings.items() for part in (f"--{key}", value)),
+        ]
+
+    def url(self, db: int = 0) -> str:
+        return f"redis://127.0.0.1:{self.port}/{db}"
+
+    def client(self, db: int = 0) -> redis.Redis:
+        return redis.Redis.from_url(self.url(db), socket_timeout=2)
+
+    def ready(self) -> bool:
+        with self.client() as connection:
+            return bool(connection.ping())
+
+    def flush(self, db: int = 0) -> None:
+        with self.client(db) as connection:
+            connection.flushdb()

@@ -10,6 +10,7 @@ a route the app has and the table lacks fails ``test_every_route_is_in_the_table
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -212,6 +213,7 @@ ACCOUNT_ROUTES = [
         lambda c, t: c.post(f"{API}/workspaces", json={"name": "mine"}),
     ),
     Route("POST", f"{API}/workspaces/import", USER, 201, _import),
+    Route("GET", f"{API}/planners", USER, 200, lambda c, t: c.get(f"{API}/planners")),
 ]
 
 
@@ -346,6 +348,88 @@ WORKSPACE_ROUTES = [
         ]
     ),
 ]
+
+JOB = {
+    "env": ENV,
+    "query": SCENE["query"],
+    "request": {"planner": "RRTConnect", "time_limit": 0.3, "seed": 7},
+}
+"""A short job on the scene (the narrow plates: RRTConnect plans until its time limit)."""
+NO_JOB = "00000000deadbeef"
+"""A job id for the calls that are refused before any job is looked up."""
+
+
+def _fresh(target: Target) -> bool:
+    """Whether the call works on a new workspace of its own (one that an allowed call of a
+    mutating route gets), which holds no scene until a job maker uploads it."""
+    return target.workspace not in (target.world.shared, MISSING)
+
+
+def _job(target: Target, **request: object) -> str:
+    """A job of the owner in the target's workspace (NO_JOB where only refusals come)."""
+    if not _fresh(target):
+        return NO_JOB
+    owner = target.world.client(OWNER)
+    scene = {f"scene/{name}": content for name, content in scene_files().items()}
+    assert upload(owner, target.workspace, scene).status_code == 201
+    body = {**JOB, "request": {**JOB["request"], **request}}  # type: ignore[dict-item]
+    created = owner.post(f"{target.base}/jobs", json=body)
+    assert created.status_code == 201, created.text
+    job: str = created.json()["id"]
+    return job
+
+
+def _stop(target: Target, job: str) -> None:
+    """Cancel a job the call no longer needs (saves the CPU for the other calls)."""
+    if job != NO_JOB:
+        target.world.client(OWNER).post(f"{target.base}/jobs/{job}/cancel")
+
+
+def _start_job(client: TestClient, target: Target) -> httpx2.Response:
+    if _fresh(target):
+        scene = {f"scene/{name}": content for name, content in scene_files().items()}
+        assert upload(target.world.client(OWNER), target.workspace, scene).status_code == 201
+    response: httpx2.Response = client.post(f"{target.base}/jobs", json=JOB)
+    if response.status_code == 201:
+        _stop(target, response.json()["id"])
+    return response
+
+
+def _get_job(client: TestClient, target: Target) -> httpx2.Response:
+    job = _job(target)
+    response: httpx2.Response = client.get(f"{target.base}/jobs/{job}")
+    _stop(target, job)
+    return response
+
+
+def _cancel_job(client: TestClient, target: Target) -> httpx2.Response:
+    job = _job(target, time_limit=30.0)
+    response: httpx2.Response = client.post(f"{target.base}/jobs/{job}/cancel")
+    return response
+
+
+def _job_roadmap(client: TestClient, target: Target) -> httpx2.Response:
+    job = _job(target)
+    if job != NO_JOB:
+        owner = target.world.client(OWNER)
+        for _ in range(400):  # until it has ended: then its final roadmap is there
+            if owner.get(f"{target.base}/jobs/{job}").json()["finished_at"] is not None:
+                break
+            time.sleep(0.05)
+    response: httpx2.Response = client.get(f"{target.base}/jobs/{job}/roadmap")
+    return response
+
+
+JOB_ROUTES = [
+    Route("POST", f"{W}/jobs", Role.EDITOR, 201, _start_job, mutates=True),
+    Route("GET", f"{W}/jobs", Role.VIEWER, 200, lambda c, t: c.get(f"{t.base}/jobs")),
+    Route("GET", f"{W}/jobs/{{job_id}}", Role.VIEWER, 200, _get_job, mutates=True),
+    Route("POST", f"{W}/jobs/{{job_id}}/cancel", Role.EDITOR, 200, _cancel_job, mutates=True),
+    Route("GET", f"{W}/jobs/{{job_id}}/roadmap", Role.VIEWER, 200, _job_roadmap, mutates=True),
+]
+"""The "mutating" job routes get a workspace of their own for each allowed call: there the
+job is made first (a call that is refused never reaches a job)."""
+WORKSPACE_ROUTES += JOB_ROUTES
 
 SOCKET_ROUTES = [Route(WS, "/ws/workspaces/{workspace_id}", Role.VIEWER, 0, None)]
 ROUTES = ACCOUNT_ROUTES + WORKSPACE_ROUTES + SOCKET_ROUTES

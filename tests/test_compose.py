@@ -184,10 +184,19 @@ def test_command_parses_tells_good_from_bad() -> None:
     assert not command_parses([])
 
 
-def test_api_command_parses_with_the_real_cli() -> None:
-    argv = _argv(_services()["api"]["command"])
-    assert command_parses(argv), f"api: `{shlex.join(argv)}` is not a valid vizmo command"
-    assert _argv(_services()["worker"]["command"]) == ["vizmo", "worker"]
+@pytest.mark.parametrize("name", APP_SERVICES)
+def test_app_commands_parse_with_the_real_cli(name: str) -> None:
+    argv = _argv(_services()[name]["command"])
+    assert command_parses(argv), f"{name}: `{shlex.join(argv)}` is not a valid vizmo command"
+
+
+def test_worker_runs_the_celery_worker() -> None:
+    argv = _argv(_services()["worker"]["command"])
+    assert argv[:2] == ["vizmo", "worker"]
+    args = cli.build_parser().parse_args(argv[1:])
+    assert args.command == "worker"
+    assert args.redis is None  # from VIZMO_REDIS_URL, which the service sets
+    assert "VIZMO_REDIS_URL" in _environment(_services()["worker"])
 
 
 def test_api_serves_on_the_published_port_and_data_volume() -> None:

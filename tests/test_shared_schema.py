@@ -41,9 +41,16 @@ from vizmo.api.messages import (
 )
 from vizmo.api.settings import Settings
 from vizmo.demo.scenes import arm, maze, narrow
+from vizmo.jobs.records import (
+    JobFileRef,
+    JobFinished,
+    JobProgressed,
+    JobProgressValues,
+    JobResult,
+)
 from vizmo.scene.document import SceneDocument, scene_document
 from vizmo.scene.layouts import BUFFER_LAYOUTS, BufferLayout
-from vizmo.store.tables import Role
+from vizmo.store.tables import JobState, Role
 
 SHARED = Path(__file__).resolve().parents[1] / "shared-schema"
 NOW = datetime(2024, 5, 1, 12, 30, tzinfo=UTC)
@@ -56,6 +63,31 @@ PAYLOADS: dict[str, BaseModel] = {
     ),
     "presence": PresenceChanged(users=USERS),
     "scene_edit": SceneEdit(edit={"op": "move", "body": 2}, connection="c1"),
+    "job_progress": JobProgressed(
+        job_id="j1",
+        state=JobState.RUNNING,
+        progress=JobProgressValues(
+            elapsed=1.5, nodes=40, edges=80, components=2, collision_checks=9000
+        ),
+    ),
+    "job_finished": JobFinished(
+        job_id="j1",
+        state=JobState.SUCCEEDED,
+        result=JobResult(
+            solved=True,
+            exact=True,
+            time=0.4,
+            nodes=40,
+            edges=80,
+            connected_components=1,
+            path_length=12.5,
+            simplified_length=10.0,
+            collision_checks=9000,
+            files=[JobFileRef(path="a-PRM-7.map", revision=1)],
+        ),
+        error=None,
+        files=[JobFileRef(path="a-PRM-7.map", revision=1)],
+    ),
 }
 CLIENT: list[BaseModel] = [PingMessage(), SceneEditMessage(edit={"op": "move", "body": 2})]
 SERVER: list[BaseModel] = [

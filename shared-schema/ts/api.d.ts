@@ -124,6 +124,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/planners": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The planners and samplers, with their parameters' schemas */
+        get: operations["list_planners_api_v1_planners_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/users": {
         parameters: {
             query?: never;
@@ -437,6 +454,75 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/jobs": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The workspace's jobs, newest first */
+        get: operations["list_jobs_api_v1_workspaces__workspace_id__jobs_get"];
+        put?: never;
+        /** Start a planner job */
+        post: operations["start_job_api_v1_workspaces__workspace_id__jobs_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/jobs/{job_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** One job: its state, progress and result */
+        get: operations["get_job_api_v1_workspaces__workspace_id__jobs__job_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/jobs/{job_id}/cancel": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Cancel a job: 200 once it stopped, 202 while it is stopping */
+        post: operations["cancel_job_api_v1_workspaces__workspace_id__jobs__job_id__cancel_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/jobs/{job_id}/roadmap": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The job's newest roadmap (a VZRM buffer): as it grows, then the final one */
+        get: operations["job_roadmap_api_v1_workspaces__workspace_id__jobs__job_id__roadmap_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/members": {
         parameters: {
             query?: never;
@@ -615,6 +701,13 @@ export interface components {
              * @description Dimensions, C order: names of the buffer's counts or literal sizes.
              */
             shape: string[];
+        };
+        /** Catalog */
+        Catalog: {
+            /** Planners */
+            planners: components["schemas"]["PlannerOut"][];
+            /** Samplers */
+            samplers: components["schemas"]["SamplerOut"][];
         };
         /** ChangedFile */
         ChangedFile: {
@@ -829,6 +922,8 @@ export interface components {
          */
         EventPayloads: {
             files_changed: components["schemas"]["FilesChanged"];
+            job_finished: components["schemas"]["JobFinished"];
+            job_progress: components["schemas"]["JobProgressed"];
             presence: components["schemas"]["PresenceChanged"];
             scene_edit: components["schemas"]["SceneEdit"];
         };
@@ -912,6 +1007,181 @@ export interface components {
             /** Users */
             users: components["schemas"]["PresentUser"][];
         };
+        /**
+         * JobCreate
+         * @description Start a planner job on workspace files.
+         */
+        JobCreate: {
+            /**
+             * Env
+             * @description the environment (or OMPL.app .cfg problem) file
+             */
+            env: string;
+            /**
+             * Map
+             * @description a roadmap to continue from
+             */
+            map?: string | null;
+            /**
+             * Out Map
+             * @description default: <env stem>-<planner>-<seed>.map beside the env
+             */
+            out_map?: string | null;
+            /**
+             * Out Path
+             * @description default: <env stem>-<planner>-<seed>.path beside the env
+             */
+            out_path?: string | null;
+            /**
+             * Query
+             * @description None: the problem file's own query
+             */
+            query?: string | null;
+            request?: components["schemas"]["PlanRequest"];
+        };
+        /**
+         * JobFileRef
+         * @description A workspace file at a revision.
+         */
+        JobFileRef: {
+            /** Path */
+            path: string;
+            /** Revision */
+            revision: number;
+        };
+        /**
+         * JobFiles
+         * @description The files a job read (at the revisions it read) and the names of its outputs.
+         */
+        JobFiles: {
+            env: components["schemas"]["JobFileRef"];
+            /** @description the roadmap it continued from */
+            map?: components["schemas"]["JobFileRef"] | null;
+            /**
+             * Meshes
+             * @description the environment's
+             */
+            meshes?: components["schemas"]["JobFileRef"][];
+            /** Out Map */
+            out_map: string;
+            /** Out Path */
+            out_path: string;
+            query?: components["schemas"]["JobFileRef"] | null;
+        };
+        /**
+         * JobFinished
+         * @description Payload of a ``job_finished`` event: how a job ended, its result and saved files.
+         */
+        JobFinished: {
+            /** Error */
+            error: string | null;
+            /** Files */
+            files: components["schemas"]["JobFileRef"][];
+            /** Job Id */
+            job_id: string;
+            result: components["schemas"]["JobResult"] | null;
+            state: components["schemas"]["JobState"];
+        };
+        /** Job */
+        JobOut: {
+            /**
+             * Command
+             * @description the equivalent `vizmo plan` command line
+             */
+            command: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Error */
+            error: string | null;
+            files: components["schemas"]["JobFiles"];
+            /** Finished At */
+            finished_at: string | null;
+            /** Id */
+            id: string;
+            /**
+             * Owner
+             * @description who started it
+             */
+            owner: string | null;
+            progress: components["schemas"]["JobProgressValues"] | null;
+            /** @description as run: the planner's name and a seed filled in */
+            request: components["schemas"]["PlanRequest"];
+            result: components["schemas"]["JobResult"] | null;
+            /** Started At */
+            started_at: string | null;
+            state: components["schemas"]["JobState"];
+            /** Workspace Id */
+            workspace_id: string;
+        };
+        /**
+         * JobProgress
+         * @description How far a running job got: seconds since its process started, and the planner's
+         *     counts at its last report.
+         */
+        JobProgressValues: {
+            /** Collision Checks */
+            collision_checks: number;
+            /** Components */
+            components: number;
+            /** Edges */
+            edges: number;
+            /** Elapsed */
+            elapsed: number;
+            /** Nodes */
+            nodes: number;
+        };
+        /**
+         * JobProgressed
+         * @description Payload of a ``job_progress`` event: sent when a job starts and at least every 0.5 s
+         *     while it runs.
+         */
+        JobProgressed: {
+            /** Job Id */
+            job_id: string;
+            progress: components["schemas"]["JobProgressValues"];
+            state: components["schemas"]["JobState"];
+        };
+        /**
+         * JobResult
+         * @description A succeeded job's statistics and the file revisions it saved.
+         */
+        JobResult: {
+            /** Collision Checks */
+            collision_checks: number;
+            /** Connected Components */
+            connected_components: number;
+            /** Edges */
+            edges: number;
+            /** Exact */
+            exact: boolean;
+            /**
+             * Files
+             * @description the roadmap and path saved
+             */
+            files: components["schemas"]["JobFileRef"][];
+            /** Nodes */
+            nodes: number;
+            /** Path Length */
+            path_length: number;
+            /** Simplified Length */
+            simplified_length: number;
+            /** Solved */
+            solved: boolean;
+            /**
+             * Time
+             * @description seconds of planning
+             */
+            time: number;
+        };
+        /**
+         * JobState
+         * @description Where a job is: waiting for a worker, running, or finished one of three ways.
+         * @enum {string}
+         */
+        JobState: "queued" | "running" | "succeeded" | "failed" | "cancelled";
         /** KinematicsResponse */
         KinematicsResponse: {
             /**
@@ -976,6 +1246,90 @@ export interface components {
              */
             type: "ping";
         };
+        /** PlanRequest */
+        PlanRequest: {
+            /**
+             * Params
+             * @description planner parameters, per the planner's schema
+             */
+            params?: {
+                [key: string]: boolean | number | string;
+            };
+            /**
+             * Planner
+             * @description a planner of the catalog, any case
+             * @default PRM
+             */
+            planner: string;
+            /**
+             * Query
+             * @description which query of the query file; None: every query, on one roadmap
+             * @default 0
+             */
+            query: number | null;
+            /**
+             * Resolution
+             * @description the local planner's step (fraction)
+             * @default 0.01
+             */
+            resolution: number;
+            /**
+             * Sampler
+             * @description a valid-state sampler of the catalog (used by the PRM family and BKPIECE1); None: uniform
+             */
+            sampler?: string | null;
+            /**
+             * Sampler Params
+             * @description sampler parameters, per the sampler's schema
+             */
+            sampler_params?: {
+                [key: string]: boolean | number | string;
+            };
+            /**
+             * Seed
+             * @description OMPL's random seed
+             */
+            seed?: number | null;
+            /**
+             * Simplify
+             * @description simplify the path after solving
+             * @default true
+             */
+            simplify: boolean;
+            /**
+             * Time Limit
+             * @description seconds for the whole run
+             * @default 10
+             */
+            time_limit: number;
+        };
+        /** PlannerOut */
+        PlannerOut: {
+            /** Description */
+            description: string;
+            /**
+             * Name
+             * @description OMPL's name; a job's request.planner (any case)
+             */
+            name: string;
+            /**
+             * Optimizing
+             * @description improves its solution until the time limit
+             */
+            optimizing: boolean;
+            /**
+             * Schema
+             * @description JSON Schema (2020-12) of request.params
+             */
+            schema: {
+                [key: string]: unknown;
+            };
+            /**
+             * Uses Sampler
+             * @description draws from the valid-state sampler
+             */
+            uses_sampler: boolean;
+        };
         /** PongMessage */
         PongMessage: {
             /**
@@ -1018,6 +1372,23 @@ export interface components {
          * @enum {string}
          */
         Role: "owner" | "editor" | "viewer";
+        /** SamplerOut */
+        SamplerOut: {
+            /** Description */
+            description: string;
+            /**
+             * Name
+             * @description a job's request.sampler
+             */
+            name: string;
+            /**
+             * Schema
+             * @description JSON Schema (2020-12) of request.sampler_params
+             */
+            schema: {
+                [key: string]: unknown;
+            };
+        };
         /**
          * SceneBody
          * @description One drawn body: its mesh, looks and placement.
@@ -1720,6 +2091,26 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Health"];
+                };
+            };
+        };
+    };
+    list_planners_api_v1_planners_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Catalog"];
                 };
             };
         };
@@ -2561,6 +2952,179 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["FileOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_jobs_api_v1_workspaces__workspace_id__jobs_get: {
+        parameters: {
+            query?: {
+                limit?: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    start_job_api_v1_workspaces__workspace_id__jobs_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["JobCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_job_api_v1_workspaces__workspace_id__jobs__job_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                job_id: string;
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    cancel_job_api_v1_workspaces__workspace_id__jobs__job_id__cancel_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                job_id: string;
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            /** @description still stopping */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    job_roadmap_api_v1_workspaces__workspace_id__jobs__job_id__roadmap_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                job_id: string;
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
                 };
             };
             /** @description Validation Error */

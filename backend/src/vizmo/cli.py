@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from vizmo.commands import plan
+from vizmo.commands import plan, remote, worker
 from vizmo.errors import FormatError
 
 EXIT_BAD_INPUT = 2
@@ -122,6 +122,8 @@ def build_parser() -> _Parser:
     serve.add_argument("--data", default="data", help="the data folder (database, files)")
     serve.set_defaults(run=_serve)
 
+    worker.register(commands)
+    remote.register(commands)
     plan.register(commands)
     return parser
 

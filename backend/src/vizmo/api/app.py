@@ -12,6 +12,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 
 from vizmo import __version__
+from vizmo.jobs.manager import JobManager
 from vizmo.store import accounts
 from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
@@ -19,7 +20,18 @@ from vizmo.store.database import Database
 from . import problems, ws
 from .limits import BodyLimit
 from .openapi import openapi_of
-from .routes import auth, compute, events, files, health, scene, users, workspaces
+from .routes import (
+    auth,
+    compute,
+    events,
+    files,
+    health,
+    jobs,
+    planners,
+    scene,
+    users,
+    workspaces,
+)
 from .seeding import seed_demos
 from .services import Services
 from .settings import MIB, Settings
@@ -29,12 +41,16 @@ API = "/api/v1"
 
 def build_services(settings: Settings) -> Services:
     settings.data.mkdir(parents=True, exist_ok=True)
-    return Services(settings, Database(settings.url), BlobStore(settings.data / "blobs"))
+    services = Services(settings, Database(settings.url), BlobStore(settings.data / "blobs"))
+    services.jobs = JobManager(services)
+    return services
 
 
 def start(services: Services) -> None:
     """Migrate; on the first start (no users yet) create ``admin`` and the demos."""
     services.db.migrate()
+    if services.jobs is not None:
+        services.jobs.start()
     with services.db.write() as session:
         first = accounts.ensure_admin(session, services.settings.admin_password)
     if first is None:
@@ -57,6 +73,8 @@ def create_app(settings: Settings) -> FastAPI:
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
         await asyncio.to_thread(start, services)
         yield
+        if services.jobs is not None:
+            await asyncio.to_thread(services.jobs.close)
         services.db.dispose()
 
     app = FastAPI(
@@ -72,7 +90,7 @@ def create_app(settings: Settings) -> FastAPI:
     app.state.services = services
     app.openapi = openapi_of(app)  # type: ignore[method-assign]
     problems.install(app)
-    for module in (health, auth, users, workspaces, files, events, scene, compute):
+    for module in (health, auth, users, workspaces, files, events, scene, compute, planners, jobs):
         app.include_router(module.router, prefix=API)
     app.include_router(ws.router)
     app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)

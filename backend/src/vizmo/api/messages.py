@@ -9,6 +9,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, TypeAdapter
 
+from vizmo.jobs.records import JobFinished, JobProgressed
 from vizmo.store.tables import Role
 
 
@@ -51,6 +52,8 @@ EVENT_PAYLOADS: dict[str, type[BaseModel]] = {
     "files_changed": FilesChanged,
     "presence": PresenceChanged,
     "scene_edit": SceneEdit,
+    "job_progress": JobProgressed,
+    "job_finished": JobFinished,
 }
 """Event type -> payload model; the jobs add theirs."""
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import asyncio
 import threading
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fastapi import Request, WebSocket
 
@@ -16,6 +16,9 @@ from vizmo.store.database import Database
 from vizmo.store.tables import User
 
 from .settings import Settings
+
+if TYPE_CHECKING:
+    from vizmo.jobs.manager import JobManager
 
 
 class EventHub:
@@ -58,6 +61,8 @@ class Services:
     hub: EventHub = field(default_factory=EventHub)
     cache: dict[str, Any] = field(default_factory=dict)
     """Per-process caches of loaded workspace content (see :mod:`vizmo.api.workspace_files`)."""
+    jobs: JobManager | None = None
+    """The planner jobs (:mod:`vizmo.jobs.manager`), set up by the app."""
 
     def publish(
         self, workspace_id: str, kind: str, actor: User | None, payload: dict[str, Any]

@@ -10,6 +10,13 @@ from pathlib import Path
 from vizmo.store.database import sqlite_url
 
 MIB = 1024 * 1024
+_JOB_VARIABLES: list[tuple[str, str, type[int] | type[float]]] = [
+    ("VIZMO_JOB_WORKERS", "job_workers", int),
+    ("VIZMO_JOB_GRACE", "job_grace", float),
+    ("VIZMO_JOB_STALL", "job_stall", float),
+    ("VIZMO_JOB_MEMORY", "job_memory_mib", int),
+]
+"""Job settings from the environment: variable, field, type."""
 
 
 @dataclass(frozen=True)
@@ -24,6 +31,18 @@ class Settings:
     """Mark cookies Secure: set it when the app is served over HTTPS."""
     seed_demos: bool = True
     """Create the demo workspaces on first start."""
+    jobs: str = "local"
+    """Where planner jobs run: ``local`` (processes of this server) or ``celery``."""
+    redis_url: str = ""
+    """The Redis of the Celery workers (``jobs="celery"``)."""
+    job_workers: int = 2
+    """Local jobs that run at once (the others wait)."""
+    job_grace: float = 30.0
+    """Seconds a job may run past its time limit (loading, saving) before it is killed."""
+    job_stall: float = 10.0
+    """Seconds a job's process may go silent before it counts as hung and is killed."""
+    job_memory_mib: int = 0
+    """MiB of memory a job may allocate beyond its loaded code; 0: no limit."""
 
     @property
     def url(self) -> str:
@@ -40,5 +59,10 @@ class Settings:
         }
         if "VIZMO_MAX_UPLOAD" in env:
             values["max_upload"] = int(env["VIZMO_MAX_UPLOAD"])
+        values["jobs"] = env.get("VIZMO_JOBS", "local").strip().lower() or "local"
+        values["redis_url"] = env.get("VIZMO_REDIS_URL", "")
+        for name, key, kind in _JOB_VARIABLES:
+            if env.get(name, "").strip():
+                values[key] = kind(env[name])
         values.update(overrides)
         return cls(**values)  # type: ignore[arg-type]

@@ -1060,7 +1060,7 @@ class StateChecker:
         ``((x, y, z), (qw, qx, qy, qz)) -> valid``: what :meth:`valid` answers for that robot
         alone at the configuration of the pose (for a planar base z = 0 and the quaternion a
         turn about z; for a translational one the identity). None for other robots. Planners'
-        states hold quaternions: this skips the Euler angles."""
+        states hold quaternions: no Euler angles on the way."""
         self._index(robot)
         rigid = self._rigid.get(robot)
         return None if rigid is None else rigid[0]

@@ -1,0 +1,33 @@
+"""A typed Python client of the Vizmo Web service: :class:`VizmoClient`, whose methods take
+and return the pydantic models the service's routes are declared with (re-exported here)."""
+
+from vizmo.api.schemas import FileOut, Health, Me, TokenCreated, UserOut, WorkspaceOut
+from vizmo.jobs.records import JobFileRef, JobFiles, JobOut, JobProgressValues, JobResult
+from vizmo.planning.request import PlanRequest
+from vizmo.store.tables import JobState
+
+from .client import VizmoClient
+from .errors import ApiError, JobTimeoutError, StaleRevision
+
+Job = JobOut
+
+__all__ = [
+    "ApiError",
+    "FileOut",
+    "Health",
+    "Job",
+    "JobFileRef",
+    "JobFiles",
+    "JobOut",
+    "JobProgressValues",
+    "JobResult",
+    "JobState",
+    "JobTimeoutError",
+    "Me",
+    "PlanRequest",
+    "StaleRevision",
+    "TokenCreated",
+    "UserOut",
+    "VizmoClient",
+    "WorkspaceOut",
+]

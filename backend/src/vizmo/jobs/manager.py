@@ -1,0 +1,487 @@
+"""The API's side of the jobs: :class:`JobManager` checks a job request against the
+workspace and the catalog, gathers the files it reads (at their revisions) into a
+:class:`~vizmo.jobs.spec.JobSpec`, records the job, hands it to the runner, and turns what
+the runner reports into job records, WebSocket events (``job_progress`` at least every
+0.5 s, ``job_finished`` once) and, for a job that succeeded, new file revisions authored
+by the job's owner. The newest roadmap snapshot of each job is kept on disk (the data
+folder's ``jobs/``), where every API process of the same data folder finds it."""
+
+from __future__ import annotations
+
+import logging
+import os
+import posixpath
+import secrets
+import shlex
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from sqlalchemy.orm import Session
+
+from vizmo.api import workspace_files as loaded
+from vizmo.api.messages import ChangedFile, FilesChanged
+from vizmo.api.problems import ApiError, not_found
+from vizmo.formats.env import mesh_names
+from vizmo.formats.registry import extension
+from vizmo.jobs.process import Limits
+from vizmo.jobs.records import (
+    JobCreate,
+    JobFileRef,
+    JobFiles,
+    JobFinished,
+    JobProgressed,
+    JobProgressValues,
+    JobResult,
+)
+from vizmo.jobs.runners import JobCallbacks, LocalRunner, Runner
+from vizmo.jobs.spec import Ending, JobProgress, JobSpec, Outcome
+from vizmo.planning.catalog import CatalogError, planner_spec, validate_params
+from vizmo.planning.request import PlanRequest
+from vizmo.planning.results import command_line
+from vizmo.planning.samplers import sampler_spec, validate_sampler_params
+from vizmo.store import events, files
+from vizmo.store import jobs as stored
+from vizmo.store.files import RevisionInfo
+from vizmo.store.names import workspace_path
+from vizmo.store.tables import JobState, User
+
+if TYPE_CHECKING:
+    from vizmo.api.services import Services
+    from vizmo.api.settings import Settings
+
+logger = logging.getLogger("vizmo.jobs")
+CANCEL_WAIT = 1.5
+"""Seconds a cancel request waits for the job to stop before it answers 202."""
+RESTARTED = "the server restarted"
+STOPPED = "the server stopped"
+MIB = 1024 * 1024
+_ENDINGS = {
+    Ending.SUCCEEDED: JobState.SUCCEEDED,
+    Ending.FAILED: JobState.FAILED,
+    Ending.CANCELLED: JobState.CANCELLED,
+}
+_OWN_FOLDER_KINDS = (".xml", ".robot")
+"""Environments that name other files than meshes (robot files, environments): these take
+every file of their folder along."""
+
+
+def make_runner(settings: Settings) -> Runner:
+    """The runner the settings ask for (``local`` or ``celery``)."""
+    limits = Limits(
+        grace=settings.job_grace, stall=settings.job_stall, memory=settings.job_memory_mib * MIB
+    )
+    if settings.jobs == "celery":
+        if not settings.redis_url:
+            raise ValueError("VIZMO_JOBS=celery needs VIZMO_REDIS_URL")
+        from vizmo.jobs.celery_app import CeleryRunner
+
+        return CeleryRunner(settings.redis_url, limits)
+    if settings.jobs != "local":
+        raise ValueError(f"VIZMO_JOBS must be local or celery, not {settings.jobs!r}")
+    return LocalRunner(settings.job_workers, limits)
+
+
+def invalid(message: str, **detail: Any) -> ApiError:
+    return ApiError(422, "invalid", message, detail=detail or None)
+
+
+def checked_request(request: PlanRequest) -> PlanRequest:
+    """The request with the planner's and sampler's names as the catalog spells them, the
+    parameters coerced and checked, and a seed (one is drawn when none is given, so that
+    the job's command line repeats it)."""
+    try:
+        planner = planner_spec(request.planner)
+        params = validate_params(planner, request.params)
+        sampler = sampler_spec(request.sampler)
+        sampler_params = validate_sampler_params(sampler, request.sampler_params)
+    except CatalogError as error:
+        raise invalid(str(error)) from None
+    seed = request.seed if request.seed is not None else secrets.randbelow(2**31 - 1) + 1
+    return request.model_copy(
+        update={
+            "planner": planner.name,
+            "params": params,
+            "sampler": None if request.sampler is None else sampler.name,
+            "sampler_params": sampler_params,
+            "seed": seed,
+        }
+    )
+
+
+def default_output(env: str, request: PlanRequest, suffix: str) -> str:
+    """``<env stem>-<planner>-<seed><suffix>`` beside the environment."""
+    folder, name = posixpath.split(env)
+    stem = posixpath.splitext(name)[0]
+    return posixpath.join(folder, f"{stem}-{request.planner}-{request.seed}{suffix}")
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A checked job request: what to record and what to run."""
+
+    request: PlanRequest
+    files: JobFiles
+    spec: JobSpec
+    command: str
+
+
+class JobManager:
+    """Jobs of one API process (see the module's docstring). :meth:`start` (on server start)
+    creates the runner and fails the jobs a previous server left unfinished."""
+
+    def __init__(self, services: Services, runner: Runner | None = None) -> None:
+        self.services = services
+        self._runner = runner
+        self.snapshots = services.settings.data / "jobs"
+        self._done: dict[str, threading.Event] = {}
+        self._lock = threading.Lock()
+        self._closing = False
+
+    @property
+    def runner(self) -> Runner:
+        if self._runner is None:
+            raise RuntimeError("the job manager has not been started")
+        return self._runner
+
+    # --- lifecycle ---------------------------------------------------------------------
+
+    def start(self) -> list[str]:
+        """Make the runner; fail every job left queued or running (by a server that is
+        gone: its processes went with it); the ids of those."""
+        if self._runner is None:
+            self._runner = make_runner(self.services.settings)
+        self.snapshots.mkdir(parents=True, exist_ok=True)
+        with self.services.db.write() as session:
+            left = stored.unfinished(session)
+            for job in left:
+                stored.finish(session, job.id, JobState.FAILED, error=RESTARTED)
+                owner = stored.owner_of(session, job)
+                payload = JobFinished(
+                    job_id=job.id, state=JobState.FAILED, result=None, error=RESTARTED, files=[]
+                )
+                events.append(session, job.workspace_id, "job_finished", owner, _dump(payload))
+        for job in left:
+            try:
+                self.runner.abandon(job.id)
+            except Exception:  # a broker away now: the job's cancel flag is best effort
+                logger.warning("could not tell the workers to drop job %s", job.id)
+            self.services.hub.notify(job.workspace_id)
+        return [job.id for job in left]
+
+    def close(self) -> None:
+        """Cancel the jobs of this process and wait for their ends."""
+        self._closing = True
+        if self._runner is not None:
+            self._runner.close()
+
+    # --- starting ----------------------------------------------------------------------
+
+    def prepare(self, workspace_id: str, body: JobCreate) -> Prepared:
+        """Check a job request against the catalog and the workspace: 422 for a request the
+        catalog refuses or files that do not read, 404 for a file that is not there."""
+        request = checked_request(body.request)
+        with self.services.db.read() as session:
+            heads = {info.path: info for info in files.list_files(session, workspace_id)}
+
+        def need(name: str, what: str) -> RevisionInfo:
+            path = workspace_path(name)
+            if path not in heads:
+                raise not_found(f"no file {path!r} in this workspace (the {what})")
+            return heads[path]
+
+        env = need(body.env, "environment")
+        query = None if body.query is None else need(body.query, "query")
+        start_map = None if body.map is None else need(body.map, "roadmap to continue from")
+        if query is None and extension(env.path) != ".cfg":
+            raise invalid(f"{env.path} holds no query: name a query file")
+        found = loaded.checkout(self.services, workspace_id)
+        environment = loaded.environment(self.services, found, env.path)
+        if query is not None:
+            queries = loaded.queries(self.services, found, environment, query.path)
+            if request.query is not None and request.query >= len(queries.queries):
+                raise invalid(
+                    f"no query {request.query} in {query.path}: it has {len(queries.queries)}"
+                )
+        meshes = self._mesh_files(found, environment, heads)
+        out_map = workspace_path(body.out_map or default_output(env.path, request, ".map"))
+        out_path = workspace_path(body.out_path or default_output(env.path, request, ".path"))
+        inputs = {env.path, *(m.path for m in meshes), *([query.path] if query else [])}
+        for out in (out_map, out_path):
+            if out in inputs:
+                raise invalid(f"the output {out} would replace a file the job reads")
+        if out_map == out_path:
+            raise invalid(f"the roadmap and the path cannot both be saved as {out_map}")
+        read = [env, *meshes, *(r for r in (query, start_map) if r is not None)]
+        job_files = JobFiles(
+            env=_ref(env),
+            query=None if query is None else _ref(query),
+            map=None if start_map is None else _ref(start_map),
+            meshes=[_ref(m) for m in meshes],
+            out_map=out_map,
+            out_path=out_path,
+        )
+        spec = JobSpec(
+            files={r.path: self._content(r) for r in read},
+            env=env.path,
+            query=None if query is None else query.path,
+            map=None if start_map is None else start_map.path,
+            request=request,
+            out_map=out_map,
+            out_path=out_path,
+        )
+        command = command_line(
+            request,
+            env=env.path,
+            query=spec.query,
+            map_in=spec.map,
+            out_map=out_map,
+            out_path=out_path,
+        )
+        return Prepared(request, job_files, spec, shlex.join(command))
+
+    def _content(self, info: RevisionInfo) -> bytes:
+        assert info.blob is not None
+        return self.services.blobs.get(info.blob)
+
+    @staticmethod
+    def _mesh_files(
+        found: loaded.Checkout,
+        environment: loaded.LoadedEnvironment,
+        heads: dict[str, RevisionInfo],
+    ) -> list[RevisionInfo]:
+        """The workspace files of the environment's meshes (as its reader resolves them:
+        relative to its folder); for XML problems and robot files, their folder's files."""
+        root = found.folder
+        env_file = found.local(environment.path)
+        folder = Path(environment.environment.folder or env_file.parent)
+        names: dict[str, None] = {}
+        for mesh in mesh_names(environment.environment):
+            target = os.path.relpath(os.path.normpath(folder / mesh), root).replace(os.sep, "/")
+            if target in heads:
+                names[target] = None
+        if extension(environment.path) in _OWN_FOLDER_KINDS:
+            prefix = posixpath.dirname(environment.path)
+            for path in heads:
+                if not prefix or path.startswith(prefix + "/"):
+                    names[path] = None
+        names.pop(environment.path, None)
+        return [heads[name] for name in names]
+
+    def submit(self, workspace_id: str, owner: User, body: JobCreate) -> stored.JobRow:
+        """Record a job and hand it to the runner."""
+        prepared = self.prepare(workspace_id, body)
+        job_id = stored.new_id()
+        with self.services.db.write() as session:
+            row = stored.create(
+                session,
+                job_id=job_id,
+                workspace_id=workspace_id,
+                owner=owner,
+                request=prepared.request.model_dump(mode="json"),
+                files=prepared.files.model_dump(mode="json"),
+                command=prepared.command,
+            )
+        with self._lock:
+            self._done[job_id] = threading.Event()
+        callbacks = JobCallbacks(
+            started=lambda: self._started(job_id, workspace_id),
+            progress=lambda report: self._progress(job_id, workspace_id, report),
+            finished=lambda outcome: self._finished(job_id, outcome),
+        )
+        try:
+            self.runner.submit(job_id, prepared.spec, callbacks)
+        except Exception as error:
+            self._finished(job_id, _failure(f"the job could not be queued: {error}"))
+            raise
+        return row
+
+    # --- what the runner reports -----------------------------------------------------------
+
+    def _publish(self, session: Session, workspace_id: str, kind: str, payload: Any) -> None:
+        events.append(session, workspace_id, kind, None, _dump(payload))
+
+    def _started(self, job_id: str, workspace_id: str) -> None:
+        with self.services.db.write() as session:
+            moved = stored.mark_running(session, job_id)
+            if moved:
+                progress = JobProgressValues(
+                    elapsed=0.0, nodes=0, edges=0, components=0, collision_checks=0
+                )
+                payload = JobProgressed(job_id=job_id, state=JobState.RUNNING, progress=progress)
+                self._publish(session, workspace_id, "job_progress", payload)
+        if moved:
+            self.services.hub.notify(workspace_id)
+        else:  # cancelled meanwhile, or its workspace is gone
+            self.runner.cancel(job_id)
+
+    def _progress(self, job_id: str, workspace_id: str, report: JobProgress) -> None:
+        """Record and announce a report. A report that cannot be recorded (the database
+        busy for a moment) is dropped, not the job: the next one comes within a second."""
+        try:
+            if report.roadmap is not None:
+                self._keep_snapshot(job_id, report.roadmap)
+            values = JobProgressValues(**report.counts())
+            with self.services.db.write() as session:
+                running = stored.set_progress(session, job_id, values.model_dump())
+                if running:
+                    payload = JobProgressed(job_id=job_id, state=JobState.RUNNING, progress=values)
+                    self._publish(session, workspace_id, "job_progress", payload)
+        except Exception:
+            logger.exception("recording the progress of job %s", job_id)
+            return
+        if running:
+            self.services.hub.notify(workspace_id)
+        else:  # ended meanwhile (cancelled), or its workspace was deleted: stop it
+            self.runner.cancel(job_id)
+
+    def _finished(self, job_id: str, outcome: Outcome) -> None:
+        try:
+            if outcome.output is not None and outcome.output.roadmap is not None:
+                self._keep_snapshot(job_id, outcome.output.roadmap)
+            try:
+                workspace_id = self._record_end(job_id, outcome)
+            except Exception as error:  # saving failed (the workspace went?): say so
+                workspace_id = self._record_end(
+                    job_id, _failure(f"the results could not be saved: {error}", outcome.log)
+                )
+            if workspace_id is not None:
+                self.services.hub.notify(workspace_id)
+        finally:
+            with self._lock:
+                done = self._done.pop(job_id, None)
+            if done is not None:
+                done.set()
+
+    def _record_end(self, job_id: str, outcome: Outcome) -> str | None:
+        """Save the outputs, end the record, write the events (one transaction); the
+        workspace, or None when the job had ended already or is gone."""
+        with self.services.db.write() as session:
+            job = stored.get(session, job_id)
+            if job is None or job.state.finished:
+                return None
+            owner = stored.owner_of(session, job)
+            state = _ENDINGS[outcome.ending]
+            error = outcome.error
+            if state is JobState.CANCELLED and self._closing:
+                error = STOPPED
+            saved: list[RevisionInfo] = []
+            result = None
+            if outcome.output is not None and state is JobState.SUCCEEDED:
+                request = PlanRequest.model_validate(job.request)
+                message = f"planner job {job_id}: {request.planner} seed {request.seed}"
+                for path, data in sorted(outcome.output.files.items()):
+                    info = files.save(
+                        session,
+                        self.services.blobs,
+                        job.workspace_id,
+                        path,
+                        data,
+                        base=None,
+                        author=owner,
+                        message=message,
+                    )
+                    saved.append(info)
+                refs = [JobFileRef(path=i.path, revision=i.number) for i in saved]
+                result = JobResult(**outcome.output.stats.model_dump(), files=refs)
+                error = None
+            progress = None
+            if outcome.progress is not None:
+                progress = JobProgressValues(**outcome.progress.counts()).model_dump()
+            stored.finish(
+                session,
+                job_id,
+                state,
+                result=None if result is None else result.model_dump(mode="json"),
+                error=error,
+                log=outcome.log,
+                progress=progress,
+            )
+            if saved:
+                changed = FilesChanged(
+                    files=[ChangedFile(path=i.path, revision=i.number) for i in saved],
+                    message=saved[0].message,
+                )
+                events.append(session, job.workspace_id, "files_changed", owner, _dump(changed))
+            payload = JobFinished(
+                job_id=job_id,
+                state=state,
+                result=result,
+                error=error,
+                files=[] if result is None else result.files,
+            )
+            events.append(session, job.workspace_id, "job_finished", owner, _dump(payload))
+            return job.workspace_id
+
+    # --- cancel and snapshots ------------------------------------------------------------------
+
+    def cancel(self, workspace_id: str, job_id: str) -> tuple[stored.JobRow, bool]:
+        """Stop a job; the job and whether it has stopped yet (a running one is given
+        :data:`CANCEL_WAIT` seconds). 404 for no such job, 409 for one that has ended."""
+        job = self._job(workspace_id, job_id)
+        if job.state.finished:
+            raise ApiError(409, "conflict", f"job {job_id} has {job.state.value} already")
+        if job.state is JobState.QUEUED:
+            with self.services.db.write() as session:
+                moved = stored.finish(
+                    session, job_id, JobState.CANCELLED, error="cancelled before it started"
+                )
+                if moved:
+                    payload = JobFinished(
+                        job_id=job_id,
+                        state=JobState.CANCELLED,
+                        result=None,
+                        error="cancelled before it started",
+                        files=[],
+                    )
+                    owner = stored.owner_of(session, job)
+                    events.append(session, workspace_id, "job_finished", owner, _dump(payload))
+            self.runner.cancel(job_id)
+            if moved:
+                self.services.hub.notify(workspace_id)
+                return self._job(workspace_id, job_id), True
+        with self._lock:
+            done = self._done.get(job_id)
+        self.runner.cancel(job_id)
+        if done is not None:
+            done.wait(CANCEL_WAIT)
+        job = self._job(workspace_id, job_id)
+        return job, job.state.finished
+
+    def _job(self, workspace_id: str, job_id: str) -> stored.JobRow:
+        with self.services.db.read() as session:
+            job = stored.get(session, job_id, workspace_id)
+        if job is None:
+            raise not_found(f"no job {job_id!r} in this workspace")
+        return job
+
+    def _snapshot_file(self, job_id: str) -> Path:
+        return self.snapshots / f"{job_id}.vzrm"
+
+    def _keep_snapshot(self, job_id: str, buffer: bytes) -> None:
+        target = self._snapshot_file(job_id)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fresh = target.with_name(f".{target.name}.{threading.get_ident()}")
+        fresh.write_bytes(buffer)
+        os.replace(fresh, target)
+
+    def snapshot(self, job_id: str) -> bytes | None:
+        """The newest roadmap of a job as a VZRM buffer (its final one once it ended)."""
+        try:
+            return self._snapshot_file(job_id).read_bytes()
+        except FileNotFoundError:
+            return None
+
+
+def _ref(info: RevisionInfo) -> JobFileRef:
+    return JobFileRef(path=info.path, revision=info.number)
+
+
+def _failure(error: str, log: str = "") -> Outcome:
+    return Outcome(ending=Ending.FAILED, error=error, log=log)
+
+
+def _dump(payload: Any) -> dict[str, Any]:
+    dumped: dict[str, Any] = payload.model_dump(mode="json")
+    return dumped

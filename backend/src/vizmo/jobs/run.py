@@ -1,0 +1,143 @@
+"""A job as a pure function: :func:`run_job` writes the spec's files into a temporary folder,
+reads the problem from there, runs the planner (reporting progress), and returns the
+statistics, the files it wrote and the equivalent command line. It touches no database and
+no workspace: the caller decides where the output goes."""
+
+from __future__ import annotations
+
+import posixpath
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from vizmo.errors import FormatError
+from vizmo.formats import env as env_format
+from vizmo.formats import ompl_problem
+from vizmo.formats import query as query_format
+from vizmo.formats.registry import extension, read_environment, read_roadmap
+from vizmo.jobs.spec import JobOutput, JobProgress, JobSpec, JobStats
+from vizmo.model import Environment, QuerySet
+from vizmo.planning.catalog import CatalogError
+from vizmo.planning.request import Progress
+from vizmo.planning.results import command_line, write_results
+from vizmo.planning.run import PlanningError, plan_request
+from vizmo.planning.space import SpaceError
+from vizmo.scene import roadmap_buffer
+from vizmo.store.errors import StoreError
+from vizmo.store.names import workspace_path
+
+PROGRESS_EVERY = 0.5
+"""Seconds between the planner's progress reports."""
+EXPECTED_ERRORS = (PlanningError, CatalogError, SpaceError, FormatError, StoreError)
+"""Failures that are the problem's, not the code's: reported by their message alone."""
+
+
+def failure_message(error: BaseException) -> tuple[str, bool]:
+    """What to tell of a job that raised ``error``, and whether it was an expected failure
+    (bad input: no traceback is worth logging)."""
+    if isinstance(error, EXPECTED_ERRORS):
+        return str(error), True
+    return f"{type(error).__name__}: {error}", False
+
+
+def _write_files(root: Path, files: dict[str, bytes]) -> None:
+    for name, content in files.items():
+        target = root / workspace_path(name)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(content)
+
+
+def load_problem(root: Path, spec: JobSpec) -> tuple[Environment, QuerySet]:
+    """The environment (geometry loaded) and the queries of a spec whose files are in
+    ``root``; without a query file the environment must be a problem that holds one."""
+    env_file = root / workspace_path(spec.env)
+    if spec.query is not None:
+        environment = read_environment(env_file)
+        queries = query_format.read(root / workspace_path(spec.query), environment=environment)
+        return environment, queries
+    if extension(env_file) != ".cfg":
+        raise PlanningError(f"{spec.env} holds no query: name a query file")
+    environment, queries = ompl_problem.problem_to_environment(ompl_problem.read(env_file))
+    env_format.load_geometry(environment)
+    return environment, queries
+
+
+def _relative(target: str, start_file: str) -> str:
+    """``target`` as a file next to ``start_file`` names it (both workspace paths)."""
+    return posixpath.relpath(workspace_path(target), posixpath.dirname(workspace_path(start_file)))
+
+
+def run_job(spec: JobSpec, report: Callable[[JobProgress], None]) -> JobOutput:
+    """Run the spec's planner request on its files; ``report`` gets the progress at least
+    every :data:`PROGRESS_EVERY` seconds while the planner runs (with the roadmap so far as
+    a VZRM buffer when the planner gives a snapshot)."""
+    given = {workspace_path(name) for name in spec.files}
+    for name in (spec.env, spec.query, spec.map):
+        if name is not None and workspace_path(name) not in given:
+            raise PlanningError(f"the job was given no file {name}")
+    with tempfile.TemporaryDirectory(prefix="vizmo-job-") as folder:
+        root = Path(folder)
+        _write_files(root, spec.files)
+        environment, queries = load_problem(root, spec)
+        start_map = None
+        if spec.map is not None:
+            start_map = read_roadmap(root / workspace_path(spec.map), environment=environment)
+
+        def progress(state: Progress) -> None:
+            snapshot = state.snapshot
+            report(
+                JobProgress(
+                    elapsed=state.elapsed,
+                    nodes=state.nodes,
+                    edges=state.edges,
+                    components=state.components,
+                    collision_checks=state.collision_checks,
+                    roadmap=None if snapshot is None else roadmap_buffer(environment, snapshot),
+                )
+            )
+
+        result = plan_request(
+            environment,
+            queries,
+            spec.request,
+            roadmap=start_map,
+            progress=progress,
+            progress_every=PROGRESS_EVERY,
+        )
+        map_file = root / workspace_path(spec.out_map)
+        path_file = root / workspace_path(spec.out_path)
+        for target in (map_file, path_file):
+            target.parent.mkdir(parents=True, exist_ok=True)
+        outputs = write_results(
+            result,
+            environment,
+            spec.request,
+            map_file=map_file,
+            path_file=path_file,
+            env_name=_relative(spec.env, spec.out_map),
+        )
+        written = {file.relative_to(root).as_posix(): file.read_bytes() for file in outputs}
+        command = command_line(
+            spec.request,
+            env=spec.env,
+            query=spec.query,
+            map_in=spec.map,
+            out_map=spec.out_map,
+            out_path=spec.out_path,
+        )
+        return JobOutput(
+            stats=JobStats(
+                solved=result.solved,
+                exact=result.exact,
+                time=result.time,
+                nodes=result.nodes,
+                edges=result.edges,
+                connected_components=result.connected_components,
+                path_length=result.path_length,
+                simplified_length=result.simplified_length,
+                collision_checks=result.collision_checks,
+            ),
+            files=written,
+            roadmap=roadmap_buffer(environment, result.roadmap),
+            command=command,
+        )
