@@ -13,33 +13,28 @@ planner's rule (same steps, same interpolation, in order up to the first invalid
 state check is OMPL.app's (the bounds, then one ``fcl::collide``). It seeds
 ``ompl::RNG::setSeed`` with the same seeds, one process per run.
 
-Our side is :func:`vizmo.planning.run.plan_request` (no simplification), in this process:
-``current`` is run.py as it is; ``StateChecker`` is run.py with its ``_Validity`` replaced by
-:class:`CheckerValidity` below (per-state checks by :class:`StateChecker`, motions checked in
-order with an early exit) when run.py does not use the StateChecker itself yet.
+Our side is :func:`vizmo.planning.run.plan_request` (no simplification) in this process, its
+checks by :mod:`vizmo.planning.validity` (a :class:`StateChecker` per state, motions checked in
+order with an early exit).
 
 Times are solve times: ours :attr:`QueryOutcome.time` (the planner's ``solve()`` calls of the
 query), C++ the ``solve()`` call; checks/s is collision checks over that time. Our checks obey
 more rules than OMPL.app's (every hull vertex inside the boundary, containment in closed
 bodies); see the notes printed at the end.
 
-Run: ``.venv/bin/python bench/bench_planning.py [--seeds N] [--time-limit S] [--without-current]``
+Run: ``.venv/bin/python bench/bench_planning.py [--seeds N] [--time-limit S] [--planners ...]``
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
-import inspect
 import json
-import math
 import os
 import shutil
 import statistics
 import subprocess
 import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -47,14 +42,13 @@ import numpy as np
 import trimesh
 
 from vizmo.collision import CollisionWorld
-from vizmo.collision.single import StateChecker
 from vizmo.kinematics.rotations import euler_to_quaternion
 from vizmo.model import Body, Boundary, Environment, Mesh, MultiBody, Query, QuerySet
 from vizmo.model.arrays import FloatArray
 from vizmo.model.geometry import recentring_offset
 from vizmo.planning import run
 from vizmo.planning.request import PlanRequest
-from vizmo.planning.space import ComponentKind, PlanningSpace, State
+from vizmo.planning.space import PlanningSpace
 
 HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "cpp" / "rigid_plan.cpp"
@@ -169,94 +163,6 @@ def export_problem(environment: Environment, queries: QuerySet, resolution: floa
     return "\n".join(lines) + "\n"
 
 
-# --- StateChecker in run.py's place ------------------------------------------------------------
-
-
-class CheckerValidity(run._Validity):
-    """run.py's ``_Validity`` answered by a :class:`StateChecker`: states one at a time, a
-    motion's points in order up to the first invalid one (the same points as before), batches
-    (the samplers') row by row. This is the adapter to wire into run.py (see the notes)."""
-
-    def __init__(self, space: PlanningSpace, world: CollisionWorld, resolution: float) -> None:
-        super().__init__(space, world, resolution)
-        self.checker = StateChecker(world)
-        only = space.components[0] if len(space.components) == 1 else None
-        self.pose = None
-        if only is not None and only.kind is ComponentKind.SE3:
-            self.pose = self.checker.pose_check(only.robot)
-            self.extent = only.extent
-
-    def valid(self, reals: FloatArray) -> Any:
-        self.checks += len(reals)
-        pose = self.pose
-        if pose is None:
-            return self.checker.valid_many(self.space.to_configs(reals))
-        return np.array(
-            [pose((r[0], r[1], r[2]), (r[6], r[3], r[4], r[5])) for r in reals.tolist()],
-            dtype=bool,
-        )
-
-    def state(self, state: State) -> bool:
-        pose = self.pose
-        if pose is None:
-            return bool(self.valid(self.space.read(state)[None])[0])
-        self.checks += 1
-        r = state.rotation()
-        return pose((state.getX(), state.getY(), state.getZ()), (r.w, r.x, r.y, r.z))
-
-    def motion(self, start: State, goal: State) -> bool:
-        pose = self.pose
-        if pose is None or self.known:
-            return super().motion(start, goal)
-        ra, rb = start.rotation(), goal.rotation()
-        ax, ay, az = start.getX(), start.getY(), start.getZ()
-        dx, dy, dz = goal.getX() - ax, goal.getY() - ay, goal.getZ() - az
-        aw, aa, ab, ac = ra.w, ra.x, ra.y, ra.z
-        bw, ba, bb, bc = rb.w, rb.x, rb.y, rb.z
-        dot = aw * bw + aa * ba + ab * bb + ac * bc
-        if dot < 0:
-            bw, ba, bb, bc, dot = -bw, -ba, -bb, -bc, -dot
-        cosine = min(dot, 1.0)
-        resolution = self.resolution
-        along = math.sqrt(dx * dx + dy * dy + dz * dz) / self.extent
-        turn = 2.0 * math.acos(cosine) / math.pi
-        steps = max(1, math.ceil(along / resolution - 1e-9), math.ceil(turn / resolution - 1e-9))
-        omega = math.acos(cosine)
-        sine = math.sin(omega)
-        close = sine < 1e-9
-        sin, sqrt = math.sin, math.sqrt
-        for k in range(1, steps + 1):
-            t = k / steps
-            if close:
-                wa, wb = 1.0 - t, t
-            else:
-                wa, wb = sin((1.0 - t) * omega) / sine, sin(t * omega) / sine
-            w, x = wa * aw + wb * bw, wa * aa + wb * ba
-            y, z = wa * ab + wb * bb, wa * ac + wb * bc
-            norm = sqrt(w * w + x * x + y * y + z * z)
-            self.checks += 1
-            if not pose(
-                (ax + t * dx, ay + t * dy, az + t * dz), (w / norm, x / norm, y / norm, z / norm)
-            ):
-                return False
-        return True
-
-
-@contextmanager
-def validity(kind: type[run._Validity]) -> Iterator[None]:
-    """run.py planning with ``kind`` as its validity (restored afterwards)."""
-    before = run._Validity
-    run._Validity = kind  # type: ignore[misc]
-    try:
-        yield
-    finally:
-        run._Validity = before  # type: ignore[misc]
-
-
-def uses_state_checker() -> bool:
-    return "StateChecker" in inspect.getsource(run)
-
-
 # --- the C++ reference -------------------------------------------------------------------------
 
 
@@ -342,9 +248,6 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--time-limit", type=float, default=60.0)
     parser.add_argument("--planners", nargs="*", default=PLANNERS)
-    parser.add_argument(
-        "--without-current", action="store_true", help="leave out run.py's validity as it is"
-    )
     args = parser.parse_args()
     seeds = list(range(1, args.seeds + 1))
     ensure_packages()
@@ -368,20 +271,11 @@ def main() -> None:
         f"C++: Debian libompl-dev {ompl_deb}, libfcl-dev {fcl_deb}; "
         f"ours: OMPL {_wheel('ompl')} (Python wheel), python-fcl {_wheel('python-fcl')}"
     )
-    variants: dict[str, type[run._Validity] | None] = (
-        {} if args.without_current else {"current": None}
-    )
-    if not uses_state_checker():
-        variants["StateChecker"] = CheckerValidity
     for planner in args.planners:
-        results: dict[str, list[dict[str, Any]]] = {"C++": [], **{name: [] for name in variants}}
-        for seed in seeds:  # interleaved: each seed on every side before the next seed
+        results: dict[str, list[dict[str, Any]]] = {"C++": [], "ours": []}
+        for seed in seeds:  # interleaved: each seed on both sides before the next seed
             results["C++"].append(run_cpp(binary, problem, planner, args.time_limit, seed))
-            for name, kind in variants.items():
-                with validity(kind or run._Validity):
-                    results[name].append(
-                        run_ours(environment, queries, planner, args.time_limit, seed)
-                    )
+            results["ours"].append(run_ours(environment, queries, planner, args.time_limit, seed))
         print(f"\n{planner}: median solve time [quartiles] s, checks/s (median of runs)")
         cpp_time = statistics.median(r["time"] for r in results["C++"])
         cpp_rate = statistics.median(r["checks"] / r["time"] for r in results["C++"])

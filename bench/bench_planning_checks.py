@@ -1,21 +1,25 @@
-"""Per-check cost of the planner's state check: :class:`StateChecker` against a raw python-fcl
-``collide`` loop on the same poses (Transforms built before timing), on bench_planning.py's
-problem (an L robot of 256 triangles, a closed world of ~3,600).
+"""Per-check cost of the planner's state check against raw python-fcl ``collide`` on the same
+poses, on bench_planning.py's problem (an L robot of 256 triangles, a closed world of ~3,600).
 
 Two sets of poses: ``planning``, the states an RRTConnect run checked (its samples and the
 points of its motions: the distribution a planner asks about), and ``uniform``, poses drawn
 uniformly in the bounds. Cases, per check:
 
-- ``raw, prebuilt``: ``setTransform`` of a prebuilt Transform, then ``collide`` (fcl alone);
-- ``raw, Transform built``: ``fcl.Transform(q, t)`` per pose, then the same;
-- ``pose_check``: ``StateChecker.pose_check`` with position and quaternion (what a planner's
-  state holds): boundary, fcl, containment;
+- ``raw, prebuilt``: ``setTransform`` of a Transform built before timing, then ``collide``
+  (fcl alone: the floor);
+- ``raw, pose set``: ``setQuatRotation`` and ``setTranslation`` from the pose's values, then
+  ``collide``: the least any check of a state (values, not Transforms) pays;
+- ``pose_check``: ``StateChecker.pose_check`` with position and quaternion: boundary, fcl,
+  containment;
+- ``Validity.state``: the planner's callback (:class:`vizmo.planning.validity.Validity`) on
+  OMPL SE(3) states: reading the state, then ``pose_check``;
 - ``valid``: ``StateChecker.valid`` with the Euler configuration;
-- ``check_batch, one``: ``check_batch`` called per configuration (what run.py does per
-  state today), timed on a tenth of the poses;
+- ``check_batch, one``: ``check_batch`` called per configuration, timed on a tenth of the
+  poses;
 - ``check_batch, all``: one ``check_batch`` call for every pose.
 
-Medians of interleaved repetitions. Target: ``pose_check`` / ``raw, prebuilt`` <= 1.3x.
+Medians of interleaved repetitions. Target (issue 4): a check inside a planning run at most
+1.3x raw ``fcl.collide``.
 
 Run: ``.venv/bin/python bench/bench_planning_checks.py``
 """
@@ -31,7 +35,7 @@ import fcl
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
-from bench_planning import CheckerValidity, rigid_problem, validity
+from bench_planning import rigid_problem
 
 from vizmo.collision import CollisionWorld, check_batch
 from vizmo.collision.single import StateChecker
@@ -41,34 +45,41 @@ from vizmo.model.arrays import FloatArray
 from vizmo.planning import run
 from vizmo.planning.request import PlanRequest
 from vizmo.planning.space import PlanningSpace
+from vizmo.planning.validity import RigidMotions, Validity
 
 REPEATS = 9
 POSES = 20_000
 
 
 def planning_poses(count: int) -> FloatArray:
-    """(count, 7) x y z qw qx qy qz of the states RRTConnect checked on the problem."""
+    """(count, 7) x y z qw qx qy qz of the states RRTConnect checked on the problem (by
+    pose: its states and the points of its motions)."""
     environment, queries = rigid_problem()
     seen: list[tuple[float, ...]] = []
 
-    class Recording(CheckerValidity):
+    class Recording(Validity):
         def __init__(self, *args: Any) -> None:
             super().__init__(*args)
-            inner = self.pose
-            assert inner is not None
+            assert self.rigid is not None
+            inner = self.rigid.pose
 
             def pose(position: tuple[float, float, float], turn: tuple[float, ...]) -> bool:
                 seen.append((*position, *turn))
                 return inner(position, turn)  # type: ignore[arg-type]
 
-            self.pose = pose
+            self.rigid = RigidMotions(self.space.components[0], pose, self.resolution)
+            self.state = self.rigid.check_state
 
     seed = 1
-    while len(seen) < count:
-        with validity(Recording):
+    before = Validity
+    setattr(run, "Validity", Recording)  # noqa: B010 (the one name plan_request looks up)
+    try:
+        while len(seen) < count:
             request = PlanRequest(planner="RRTConnect", time_limit=30.0, seed=seed, simplify=False)
             run.plan_request(environment, queries, request)
-        seed += 1
+            seed += 1
+    finally:
+        setattr(run, "Validity", before)  # noqa: B010
     return np.array(seen[:count])
 
 
@@ -77,7 +88,7 @@ def uniform_poses(space: PlanningSpace, count: int) -> FloatArray:
     return np.concatenate([reals[:, :3], reals[:, 6:7], reals[:, 3:6]], axis=1)
 
 
-def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
+def measure(name: str, poses: FloatArray, world: CollisionWorld, space: PlanningSpace) -> None:
     checker = StateChecker(world)
     pose_check = checker.pose_check(0)
     assert pose_check is not None
@@ -88,7 +99,6 @@ def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
     robot = world.robots[0].objects[0]
     obstacles = world.static.merged
     prebuilt = [fcl.Transform(q, t) for q, t in zip(poses[:, 3:], poses[:, :3], strict=True)]
-    quaternions, translations = list(poses[:, 3:]), list(poses[:, :3])
     request = fcl.CollisionRequest()
     tenth = max(1, len(poses) // 10)
 
@@ -99,10 +109,13 @@ def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
             hits += fcl.collide(robot, obstacles, request, fcl.CollisionResult()) > 0
         return hits
 
-    def raw_built() -> int:
+    def raw_values() -> int:
         hits = 0
-        for q, t in zip(quaternions, translations, strict=True):
-            robot.setTransform(fcl.Transform(q, t))
+        translation = np.zeros(3)
+        for (x, y, z), q in zip(positions, turns, strict=True):
+            robot.setQuatRotation(q)
+            translation[0], translation[1], translation[2] = x, y, z
+            robot.setTranslation(translation)
             hits += fcl.collide(robot, obstacles, request, fcl.CollisionResult()) > 0
         return hits
 
@@ -112,6 +125,12 @@ def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
     def by_config() -> int:
         return sum(not checker.valid({0: q}) for q in rows)
 
+    states = space.new_states(np.concatenate([poses[:, :3], poses[:, 4:], poses[:, 3:4]], axis=1))
+    callback = Validity(space, world, PlanRequest().resolution).state
+
+    def by_state() -> int:
+        return sum(not callback(state) for state in states)
+
     def batch_one() -> int:
         return sum(not check_batch(world, {0: q}, names=False).valid[0] for q in rows[:tenth])
 
@@ -120,8 +139,9 @@ def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
 
     cases: dict[str, tuple[Callable[[], int], int]] = {
         "raw, prebuilt": (raw_prebuilt, len(poses)),
-        "raw, Transform built": (raw_built, len(poses)),
+        "raw, pose set": (raw_values, len(poses)),
         "pose_check": (by_pose, len(poses)),
+        "Validity.state": (by_state, len(poses)),
         "valid": (by_config, len(poses)),
         "check_batch, one": (batch_one, tenth),
         "check_batch, all": (batch_all, len(poses)),
@@ -142,8 +162,11 @@ def measure(name: str, poses: FloatArray, world: CollisionWorld) -> None:
         share = counts[case] / count
         print(f"  {case:22s} {per_check[case]:8.2f} us/check   rejected {share:6.1%}")
     base = per_check["raw, prebuilt"]
-    for case in ("pose_check", "valid", "check_batch, one", "check_batch, all"):
+    for case in ("pose_check", "Validity.state", "valid", "check_batch, one", "check_batch, all"):
         print(f"  ratio {case} / raw, prebuilt: {per_check[case] / base:6.2f}x")
+    for case in ("pose_check", "Validity.state"):
+        ratio = per_check[case] / per_check["raw, pose set"]
+        print(f"  ratio {case} / raw, pose set: {ratio:6.2f}x")
     agree = checker.valid_many({0: configs}) == check_batch(world, {0: configs}, names=False).valid
     print(f"  StateChecker agrees with check_batch on {agree.mean():.2%} of the poses")
 
@@ -218,8 +241,8 @@ def main() -> None:
         f"{len(environment.meshes['world'].faces)} triangles (closed: containment is tested)"
     )
     planning = planning_poses(POSES)
-    measure("planning", planning, world)
-    measure("uniform", uniform_poses(space, POSES), world)
+    measure("planning", planning, world, space)
+    measure("uniform", uniform_poses(space, POSES), world, space)
     split_costs(planning, environment)
 
 

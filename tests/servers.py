@@ -14,15 +14,19 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 import uuid
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Self
 
+import httpx2
 import psycopg
 import redis
 from psycopg import sql
@@ -65,6 +69,64 @@ def tail(path: Path, lines: int = 40) -> str:
     except FileNotFoundError:
         return "(no log written)"
     return "\n".join(text.splitlines()[-lines:]) or "(log is empty)"
+
+
+@dataclass(frozen=True)
+class Served:
+    """A running ``vizmo serve``: its URL, process and log."""
+
+    url: str
+    process: subprocess.Popen[bytes]
+    log: Path
+
+
+SERVE_STARTUP = 60.0
+"""Seconds a first ``vizmo serve`` start may take: migrations, the admin, and planning the
+three demos (about 10 s on an idle machine)."""
+
+
+@contextmanager
+def vizmo_serve(folder: Path, admin_password: str) -> Iterator[Served]:
+    """``vizmo serve`` on a free port with its data and log in ``folder``, none of the
+    caller's ``VIZMO_`` settings, and ``admin_password``; ready (healthy) inside, stopped by
+    SIGTERM after (killed, and an AssertionError, if it ignores it)."""
+    port = free_port()
+    env = {key: value for key, value in os.environ.items() if not key.startswith("VIZMO_")}
+    env["VIZMO_ADMIN_PASSWORD"] = admin_password
+    log = folder / "serve.log"
+    command = [sys.executable, "-m", "vizmo.cli", "serve", "--port", str(port)]
+    command += ["--data", str(folder / "data")]
+    with log.open("wb") as output:
+        process = subprocess.Popen(
+            command, stdin=subprocess.DEVNULL, stdout=output, stderr=subprocess.STDOUT, env=env
+        )
+    served = Served(f"http://127.0.0.1:{port}", process, log)
+
+    def healthy() -> bool:
+        if process.poll() is not None:
+            raise RuntimeError(f"vizmo serve exited with {process.returncode}:\n{tail(log)}")
+        try:
+            return httpx2.get(f"{served.url}/api/v1/health", timeout=2).status_code == 200
+        except httpx2.TransportError:
+            return False
+
+    try:
+        wait_until(
+            healthy,
+            timeout=SERVE_STARTUP,
+            describe=lambda: f"vizmo serve on port {port}:\n{tail(log)}",
+            interval=0.2,
+        )
+        yield served
+    finally:
+        if process.poll() is None:
+            process.terminate()
+            try:
+                process.wait(15)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+                raise AssertionError(f"vizmo serve ignored SIGTERM:\n{tail(log)}") from None
 
 
 class ServerError(RuntimeError):

@@ -25,7 +25,7 @@ from pydantic import TypeAdapter
 
 from tests import api_support
 from tests.api_support import ADMIN_PASSWORD, Api, make_app
-from tests.servers import free_port, tail, wait_until
+from tests.servers import tail, vizmo_serve
 from vizmo import cli
 from vizmo.api.openapi import OPENAPI_REFS
 from vizmo.client import (
@@ -471,37 +471,9 @@ def test_the_client_follows_a_job(client: VizmoClient, tmp_path: Path) -> None:
 @pytest.fixture
 def served(tmp_path: Path) -> Iterator[str]:
     """``vizmo serve`` on a free port (the first start seeds the demos): its URL."""
-    port = free_port()
-    env = {key: value for key, value in os.environ.items() if not key.startswith("VIZMO_")}
-    env["VIZMO_ADMIN_PASSWORD"] = SERVED_PASSWORD
-    log = tmp_path / "serve.log"
-    command = [sys.executable, "-m", "vizmo.cli", "serve", "--port", str(port)]
-    command += ["--data", str(tmp_path / "data")]
-    with log.open("wb") as output:
-        process = subprocess.Popen(
-            command, stdin=subprocess.DEVNULL, stdout=output, stderr=subprocess.STDOUT, env=env
-        )
-    url = f"http://127.0.0.1:{port}"
-
-    def healthy() -> bool:
-        if process.poll() is not None:
-            raise RuntimeError(f"vizmo serve exited with {process.returncode}:\n{tail(log)}")
-        try:
-            return httpx2.get(f"{url}/api/v1/health", timeout=2).status_code == 200
-        except httpx2.TransportError:
-            return False
-
-    try:
-        wait_until(healthy, timeout=60, describe=lambda: tail(log), interval=0.2)
-        yield url
-    finally:
-        process.terminate()
-        try:
-            process.wait(15)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-    assert "Traceback" not in log.read_text(), tail(log)
+    with vizmo_serve(tmp_path, SERVED_PASSWORD) as server:
+        yield server.url
+    assert "Traceback" not in server.log.read_text(), tail(server.log)
 
 
 def test_the_example_and_the_commands_against_a_real_server(served: str, tmp_path: Path) -> None:

@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vizmo.collision import CollisionWorld, check_batch
-from vizmo.collision.single import StateChecker, euler_quaternion, pose_quaternion
+from vizmo.collision.single import HullSupport, StateChecker, euler_quaternion, pose_quaternion
 from vizmo.demo.scenes import arm, maze, narrow
 from vizmo.kinematics.forward import body_transforms
 from vizmo.kinematics.rotations import (
@@ -338,3 +338,17 @@ def test_bad_input_is_refused() -> None:
     arm_checker = StateChecker(CollisionWorld(arm().environment))
     with pytest.raises(ValueError, match="not one rigid body"):
         arm_checker.valid_pose(0, (0, 0, 0), (1, 0, 0, 0))
+
+
+def test_hull_support_bounds_hold_the_support() -> None:
+    rng = np.random.default_rng(4)
+    hull = rng.normal(size=(60, 3)) * (0.6, 0.4, 0.15) + (0.2, 0.1, 0.0)
+    support = HullSupport(hull)
+    directions = rng.normal(size=(20_000, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    directions[:6] = np.vstack([np.eye(3), -np.eye(3)])  # face centres and cell edges
+    exact = (directions @ hull.T).max(axis=1)
+    cells = [support.cell(*d) for d in directions.tolist()]
+    upper, lower = np.array(support.upper)[cells], np.array(support.lower)[cells]
+    assert np.all(lower <= exact + 1e-12) and np.all(exact <= upper + 1e-12)
+    assert np.median(upper - lower) < 0.1  # and tight enough to spare the vertex test

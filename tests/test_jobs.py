@@ -55,14 +55,14 @@ def solvable(**request: object) -> JobSpec:
     )
 
 
-def endless(time_limit: float = 20.0, planner: str = "PRM") -> JobSpec:
-    """The narrow plates: the planners find no way out of the slot in this time, so the job
-    runs until its time limit."""
+def endless(time_limit: float = 20.0) -> JobSpec:
+    """The narrow plates: PRM (seed 7) finds no way out of the slot in this time, so the job
+    runs until its time limit (RRTConnect, RRT and KPIECE1 get out in under a second)."""
     return JobSpec(
         files=demo_files("narrow"),
         env="narrow/narrow.env",
         query="narrow/narrow.query",
-        request=PlanRequest(planner=planner, seed=7, time_limit=time_limit),
+        request=PlanRequest(planner="PRM", seed=7, time_limit=time_limit),
         out_map="narrow/out.map",
         out_path="narrow/out.path",
     )
@@ -265,7 +265,7 @@ def test_a_job_running_past_its_time_limit_is_killed() -> None:
 
 def test_the_planner_keeps_to_the_time_limit() -> None:
     began = time.monotonic()
-    outcome = run_isolated(endless(time_limit=1.0, planner="RRTConnect"))
+    outcome = run_isolated(endless(time_limit=1.0))
     spent = time.monotonic() - began
     assert outcome.ending is Ending.SUCCEEDED, (outcome.error, outcome.log)
     assert outcome.output is not None

@@ -105,7 +105,7 @@ def test_chunked_solves_repeat_one_long_solve(planner: str) -> None:
     request = PlanRequest(planner=planner, time_limit=5.0, seed=8, simplify=False)
     reports: list[Progress] = []
     chunked = plan_request(
-        environment, ACROSS, request, progress=reports.append, progress_every=0.005
+        environment, ACROSS, request, progress=reports.append, progress_every=0.0005
     )
     whole = plan_request(environment, ACROSS, request)
     assert chunked.exact and whole.exact and len(reports) >= 2

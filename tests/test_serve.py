@@ -4,68 +4,23 @@ start), answers over HTTP, and stops cleanly on SIGTERM."""
 from __future__ import annotations
 
 import json
-import os
 import signal
-import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import httpx2
 import pytest
 
-from tests.servers import free_port, tail, wait_until
+from tests.servers import Served, tail, vizmo_serve
 
 PASSWORD = "serve-admin-password"
-STARTUP_TIMEOUT = 30.0
-"""Seconds the first start may take: migrations, the admin, and planning the three demos
-(about 10 s on an idle machine)."""
-
-
-class Served:
-    def __init__(self, url: str, process: subprocess.Popen[bytes], log: Path) -> None:
-        self.url, self.process, self.log = url, process, log
 
 
 @pytest.fixture
 def served(tmp_path: Path) -> Iterator[Served]:
-    port = free_port()
-    env = {key: value for key, value in os.environ.items() if not key.startswith("VIZMO_")}
-    env["VIZMO_ADMIN_PASSWORD"] = PASSWORD
-    log = tmp_path / "serve.log"
-    command = [sys.executable, "-m", "vizmo.cli", "serve", "--port", str(port)]
-    command += ["--data", str(tmp_path / "data")]
-    with log.open("wb") as output:
-        process = subprocess.Popen(
-            command, stdin=subprocess.DEVNULL, stdout=output, stderr=subprocess.STDOUT, env=env
-        )
-    server = Served(f"http://127.0.0.1:{port}", process, log)
-
-    def healthy() -> bool:
-        if process.poll() is not None:
-            raise RuntimeError(f"vizmo serve exited with {process.returncode}:\n{tail(log)}")
-        try:
-            return httpx2.get(f"{server.url}/api/v1/health", timeout=2).status_code == 200
-        except httpx2.TransportError:
-            return False
-
-    try:
-        wait_until(
-            healthy,
-            timeout=STARTUP_TIMEOUT,
-            describe=lambda: f"vizmo serve on port {port}:\n{tail(log)}",
-            interval=0.2,
-        )
+    with vizmo_serve(tmp_path, PASSWORD) as server:
         yield server
-    finally:
-        if process.poll() is None:
-            process.terminate()
-            try:
-                process.wait(15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
-                raise AssertionError(f"vizmo serve ignored SIGTERM:\n{tail(log)}") from None
+    process, log = server.process, server.log
     # uvicorn shuts down, then re-raises the signal so the exit status tells of it
     assert process.returncode in (0, -signal.SIGTERM), f"exit {process.returncode}:\n{tail(log)}"
     text = log.read_text()

@@ -289,6 +289,10 @@ class _Body:
     hull_points: list[Point]
     reach: float
     """Distance from the body origin to its farthest hull vertex."""
+    nearest: float
+    """The largest, over the body's connected components, of the distance from the body
+    origin to the component's nearest vertex: a component lying inside a closed surface puts
+    that vertex inside it, so the origin is within this distance of the inside."""
     components: list[list[Point]]
     """Per connected component, the vertices to try (body frame): the one ``check_batch``
     tests, then spread ones."""
@@ -303,13 +307,16 @@ class _Body:
     robot body's); None when it never is."""
 
 
-def _component_vertices(vertices: FloatArray, faces: npt.NDArray[np.int64]) -> list[FloatArray]:
+def _component_vertices(
+    vertices: FloatArray, faces: npt.NDArray[np.int64]
+) -> tuple[list[FloatArray], float]:
     """Each connected component's vertices to try: the vertex :class:`Components` keeps (the
-    same computation on the same merged mesh), then its extremes along each axis."""
+    same computation on the same merged mesh), then its extremes along each axis; and the
+    body's :attr:`_Body.nearest`."""
     mesh = merged(vertices, faces)
     triangles = np.asarray(mesh.faces, np.intp)
     if len(triangles) == 0:
-        return []
+        return [], 0.0
     points = np.asarray(mesh.vertices, np.float64)
     links = np.concatenate([triangles[:, :2], triangles[:, 1:]])
     size = len(points)
@@ -320,12 +327,14 @@ def _component_vertices(vertices: FloatArray, faces: npt.NDArray[np.int64]) -> l
     used = np.unique(triangles)
     names, first = np.unique(labels[used], return_index=True)
     out = []
+    nearest = 0.0
     for name, start in zip(names.tolist(), first.tolist(), strict=True):
         members = points[used[labels[used] == name]]
         extremes = [members[members[:, a].argmin()] for a in range(3)]
         extremes += [members[members[:, a].argmax()] for a in range(3)]
         out.append(np.array([points[used[start]], *extremes[:ALTERNATES]]))
-    return out
+        nearest = max(nearest, float(np.sqrt((members**2).sum(axis=1)).min()))
+    return out, nearest
 
 
 def _distinct(vertices: FloatArray) -> list[Point]:
@@ -389,27 +398,30 @@ def _static_inside(world: CollisionWorld) -> Callable[[FloatArray], BoolArray] |
     return inside
 
 
-NEAR_CELLS = 64
+NEAR_CELLS = 128
 """Cells along the longest side of a near grid at most."""
 
+NEAR_PER_REACH = 8
+"""Cells across a body's reach in its near grid at least (when the grid is not too big)."""
 
-def _dilate(marked: npt.NDArray[np.bool_], k: int) -> npt.NDArray[np.bool_]:
-    """The cells within ``k`` cells of a marked one along every axis (a cube), axis by axis."""
-    out = marked
-    for axis in range(3):
-        shape = [1, 1, 1]
-        shape[axis] = 2 * k + 1
-        out = scipy.ndimage.binary_dilation(out, np.ones(shape, dtype=bool))
-    return np.asarray(out)
+
+def _within(marked: npt.NDArray[np.bool_], distance: float) -> npt.NDArray[np.bool_]:
+    """The cells some point of which may lie within ``distance`` (in cells) of a point of a
+    marked cell: their centres at most ``distance`` plus a cell's diagonal apart."""
+    if not marked.any():
+        return np.zeros_like(marked)
+    apart = scipy.ndimage.distance_transform_edt(~marked)
+    return np.asarray(apart <= distance + math.sqrt(3.0))
 
 
 class _Near:
-    """A coarse grid of what a body may touch with its origin in a cell: a code per cell,
-    ``FAR`` when no static triangle's box comes within the body's reach (fcl cannot find a
-    contact: the body's vertices, hence its triangles, all lie within its reach of its origin),
-    ``TOUCH`` when one may, ``CONTAIN`` when also a closed static surface, the inside of a
-    closed static body or a static point that could lie inside the body comes within reach
-    (only then can containment decide)."""
+    """A grid of what a body may touch with its origin in a cell: a code per cell, ``FAR``
+    when no static triangle's box comes within the body's reach (fcl cannot find a contact:
+    the body's vertices, hence its triangles, all lie within its reach of its origin),
+    ``TOUCH`` when one may, ``CONTAIN`` when containment may also decide: a closed static
+    surface or the inside of a closed static body within ``nearest`` (where a component of
+    the body lying inside it would put its nearest vertex), or a static point that could lie
+    inside the body within its reach."""
 
     FAR, TOUCH, CONTAIN = 0, 1, 2
 
@@ -421,13 +433,14 @@ class _Near:
         inside: Callable[[FloatArray], BoolArray] | None,
         points: FloatArray,
         reach: float,
+        nearest: float,
         margin: float,
     ) -> None:
         every_lo, every_hi = every.min(axis=1) - margin, every.max(axis=1) + margin
         closed_lo, closed_hi = closed.min(axis=1) - margin, closed.max(axis=1) + margin
         lo = np.concatenate([every_lo, points]).min(axis=0)
         hi = np.concatenate([every_hi, points]).max(axis=0)
-        side = max(reach / 2, float((hi - lo).max()) / NEAR_CELLS, 1e-9)
+        side = max(reach / NEAR_PER_REACH, float((hi - lo).max()) / NEAR_CELLS, 1e-9)
         grow = reach + margin + 2 * side
         origin = lo - grow
         shape = (np.floor((hi + grow - origin) / side) + 1).astype(np.intp)
@@ -440,17 +453,22 @@ class _Near:
                 out[x0 : x1 + 1, y0 : y1 + 1, z0 : z1 + 1] = True
             return out
 
+        def within(marked: npt.NDArray[np.bool_], distance: float) -> npt.NDArray[np.bool_]:
+            return _within(marked, (distance + margin) / side)
+
         touch = marked(every_lo, every_hi)
-        contain = marked(np.concatenate([closed_lo, points]), np.concatenate([closed_hi, points]))
+        surfaces = marked(closed_lo, closed_hi)
         if inside is not None:  # each region of unmarked cells is all inside or all outside
-            regions, _ = scipy.ndimage.label(~contain)
+            regions, _ = scipy.ndimage.label(~surfaces)
             _, first = np.unique(regions.ravel(), return_index=True)
-            corners = np.array(np.unravel_index(first[1:], contain.shape)).T.reshape(-1, 3)
+            corners = np.array(np.unravel_index(first[1:], surfaces.shape)).T.reshape(-1, 3)
             inner = np.r_[False, inside(origin + (corners + 0.5) * side)]
-            contain |= inner[regions]
-        k = math.ceil((reach + margin) / side) + 1
-        codes = np.where(_dilate(touch, k), self.TOUCH, self.FAR)
-        codes[_dilate(contain, k)] = self.CONTAIN
+            surfaces |= inner[regions]
+        contain = within(surfaces, nearest)
+        if len(points):
+            contain |= within(marked(points, points), reach)
+        codes = np.where(within(touch, reach), self.TOUCH, self.FAR)
+        codes[contain] = self.CONTAIN
         self.codes = bytes(codes.astype(np.uint8).ravel())
         self.origin: Point = _point(origin)
         self.top: Point = _point(origin + (shape - 1) * side)
@@ -503,13 +521,16 @@ def _active_body(
 ) -> _Body:
     vertices = _body_frame(world.environment, multibody, mover.bodies[g])
     faces = np.asarray(world.environment.meshes[multibody.bodies[mover.bodies[g]].mesh].faces)
-    listed = _component_vertices(vertices, faces.astype(np.int64))
+    listed, nearest = _component_vertices(vertices, faces.astype(np.int64))
     primary = mover.components[g].points
     components = [_distinct(v) for v in listed]
+    hull = mover.hulls[g]
+    reach = float(np.sqrt((hull**2).sum(axis=1)).max(initial=0.0))
     if len(listed) != len(primary) or not all(
         np.array_equal(v[0], p) for v, p in zip(listed, primary, strict=True)
     ):
         components = [[(p[0], p[1], p[2])] for p in primary.tolist()]
+        nearest = reach  # components unknown: any vertex may be the one inside
     solid = mover.solids[g]
     body_cells = None
     points = np.zeros((0, 3))
@@ -523,14 +544,14 @@ def _active_body(
         if robot:
             static = world.static
             points = static.points[static.point_volume <= float(np.prod(2 * mover.half[g]))]
-    hull = mover.hulls[g]
     return _Body(
         object=mover.objects[g],
         center=_point(mover.center[g]),
         half=_point(mover.half[g]),
         hull=hull,
         hull_points=[(p[0], p[1], p[2]) for p in hull.tolist()],
-        reach=float(np.sqrt((hull**2).sum(axis=1)).max(initial=0.0)),
+        reach=reach,
+        nearest=nearest,
         components=components,
         cells=body_cells,
         static_points=points,
@@ -556,6 +577,70 @@ def _world_box(body: _Body, pose: Pose, margin: float) -> Box:
     return (wx - ex, wy - ey, wz - ez, wx + ex, wy + ey, wz + ez)
 
 
+SUPPORT_CELLS = 64
+"""Cells along each side of each face of a hull's support cube map."""
+
+
+def _face_directions(axis: int, sign: float, u: FloatArray, v: FloatArray) -> FloatArray:
+    """(len(u) * len(v), 3) the unit directions through the points (u, v) of the cube face
+    ``sign`` on ``axis``, u along the first other axis, v along the second, u major."""
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    others = [a for a in range(3) if a != axis]
+    out = np.zeros((uu.size, 3))
+    out[:, axis] = sign
+    out[:, others[0]] = uu.ravel()
+    out[:, others[1]] = vv.ravel()
+    return np.asarray(out / np.linalg.norm(out, axis=1, keepdims=True))
+
+
+class HullSupport:
+    """Bounds of a hull's support function ``h(d) = max_p d . p`` over unit directions, on a
+    cube map: a direction's cell holds, for every direction in the cell, the upper bound
+    ``max_p (c . p + delta |p|)`` and the lower bound ``max_p (c . p - delta |p|)``, with
+    ``c`` the cell's centre direction and ``delta`` its largest distance from the corners'
+    directions (gnomonic cells are convex, so no direction in one is farther from the centre
+    than a corner). An axis of a rotated hull whose bounded extremes are within the box, or
+    surely beyond it, needs no test of its vertices."""
+
+    def __init__(self, hull: FloatArray, cells: int = SUPPORT_CELLS) -> None:
+        edges = np.linspace(-1.0, 1.0, cells + 1)
+        middle = (edges[:-1] + edges[1:]) / 2
+        low, high = edges[:-1], edges[1:]
+        norms = np.sqrt((hull**2).sum(axis=1))
+        upper, lower = [], []
+        for axis in range(3):
+            for sign in (-1.0, 1.0):
+                centre = _face_directions(axis, sign, middle, middle)
+                delta = np.max(
+                    [
+                        np.linalg.norm(_face_directions(axis, sign, u, v) - centre, axis=1)
+                        for u in (low, high)
+                        for v in (low, high)
+                    ],
+                    axis=0,
+                )
+                along, slack = centre @ hull.T, delta[:, None] * norms[None, :]
+                upper.append(np.max(along + slack, axis=1))
+                lower.append(np.max(along - slack, axis=1))
+        self.upper: list[float] = np.concatenate(upper).tolist()
+        self.lower: list[float] = np.concatenate(lower).tolist()
+        self.cells = cells
+
+    def cell(self, x: float, y: float, z: float) -> int:
+        """The index into :attr:`upper` and :attr:`lower` of the unit direction (x, y, z)."""
+        ax, ay, az = abs(x), abs(y), abs(z)
+        if ax >= ay and ax >= az:
+            face, top, u, v = 0, x, y / ax, z / ax
+        elif ay >= az:
+            face, top, u, v = 2, y, x / ay, z / ay
+        else:
+            face, top, u, v = 4, z, x / az, y / az
+        cells = self.cells
+        iu = min(int((u + 1.0) * 0.5 * cells), cells - 1)
+        iv = min(int((v + 1.0) * 0.5 * cells), cells - 1)
+        return ((face + (top > 0)) * cells + iu) * cells + iv
+
+
 class _Bounds:
     """``check_batch``'s boundary test of one posed body, in Python: a ball about the body's
     origin first (enough for its vertices to be inside), then the world box (enough), then the
@@ -571,6 +656,7 @@ class _Bounds:
             self.ball = [(lo + grow, hi - grow) for lo, hi in boundary.ranges]
             self.limits = list(boundary.ranges)
             self.loose = [(lo - tolerance, hi + tolerance) for lo, hi in boundary.ranges]
+            self.support = HullSupport(body.hull)
         else:
             self.axes = len(boundary.center)
             self.center = list(boundary.center)
@@ -598,7 +684,14 @@ class _Bounds:
                 if box[a] >= lo and box[a + 3] <= hi:
                     continue
                 r0, r1, r2, t = pose[4 * a : 4 * a + 4]
+                support = self.support
+                # The hull's largest coordinate along the axis is t + h(r), its least t - h(-r).
+                ahead, behind = support.cell(r0, r1, r2), support.cell(-r0, -r1, -r2)
+                if t + support.upper[ahead] <= hi and t - support.upper[behind] >= lo:
+                    continue
                 loose_lo, loose_hi = self.loose[a]
+                if t + support.lower[ahead] > loose_hi or t - support.lower[behind] < loose_lo:
+                    return False
                 if len(self.body.hull_points) > HULL_LOOP:
                     values = self.body.hull @ np.array((r0, r1, r2))
                     if float(values.min()) + t < loose_lo or float(values.max()) + t > loose_hi:
@@ -1013,6 +1106,7 @@ class StateChecker:
             inside=self.static_inside,
             points=points,
             reach=body.reach,
+            nearest=body.nearest,
             margin=self.world.margin,
         )
         return dataclasses.replace(body, near=near)

@@ -5,21 +5,22 @@ our roadmap and path models.
 Validity is ours throughout: a state is valid when :func:`vizmo.collision.check_batch` says
 so, and a motion when every point our straight-line local planner puts on it is valid (the
 points :func:`vizmo.collision.check_edges` checks). The roadmap's edges and the path's frames
-therefore pass our own checks. A check costs far more per call than per configuration, so a
-motion's points go in one call, and the samplers check a batch of states at a time.
+therefore pass our own checks (:mod:`vizmo.planning.validity` answers them: single states
+and motions by a :class:`vizmo.collision.single.StateChecker`, batches in one call).
 
 **Chunks.** A run solves in chunks of OMPL's timed termination condition (C++, so no Python
 runs inside a solve that could deadlock it: PRM looks for solutions in a thread of its own
 that waits for the GIL the solving thread holds), each :data:`CHUNK_FRACTION` of
-``progress_every`` long. OMPL planners keep their trees and roadmaps from one ``solve()`` to
+``progress_every`` long less what the last progress report took (the first counting from the
+call, set-up included). OMPL planners keep their trees and roadmaps from one ``solve()`` to
 the next, so the chunks add up to one long solve; between two, the planner's data is read
-for a progress report. A planner that stops at its first solution stops there; an
-optimizing one goes on until its time is up. Without a progress callback a segment is one
-``solve()``. Three planners cannot be chunked (:data:`ONE_SHOT`): FMT* and BFMT* plan once
-per problem (a second ``solve()`` has no start state), and AORRTC crashes on a second
-``solve()`` (OMPL 2.0.1); they solve in one call whose termination condition is a Python
-function (safe for them: they run in the calling thread) that reports the elapsed time and
-the checks, without reading the planner's data.
+for a progress report. A planner that stops at its first solution stops there; an optimizing
+one goes on until its time is up. Without a progress callback a segment is one ``solve()``.
+Three planners cannot be chunked (:data:`ONE_SHOT`): FMT* and BFMT* plan once per problem (a
+second ``solve()`` has no start state), and AORRTC crashes on a second ``solve()`` (OMPL
+2.0.1); they solve in one call whose termination condition is a Python function (safe for
+them: they run in the calling thread) that reports the elapsed time and the checks, without
+reading the planner's data.
 
 **Queries.** ``request.query`` picks one query of the set, or None all of them, on one
 roadmap. Each pair of consecutive waypoints is one segment. The PRM family and Lazy PRM keep
@@ -59,8 +60,7 @@ from ompl import geometric as og
 from ompl import util as ou
 from pydantic import ValidationError
 
-from vizmo.collision import BOUNDARY, CollisionWorld, check_batch, check_edges
-from vizmo.collision.boxes import BoolArray
+from vizmo.collision import BOUNDARY, CollisionWorld, check_batch
 from vizmo.collision.local_planner import RESOLUTION
 from vizmo.model import Environment, Path, QuerySet, Roadmap
 from vizmo.model.arrays import FloatArray, IntArray
@@ -75,9 +75,13 @@ from vizmo.planning.catalog import (
 )
 from vizmo.planning.request import ParamValue, PlanRequest, Progress
 from vizmo.planning.space import PlanningSpace, SpaceError, State
+from vizmo.planning.validity import MotionValidator, Validity
 
 CHUNK_FRACTION = 0.8
-"""A chunk's length as a fraction of ``progress_every`` (room for reading the roadmap)."""
+"""A chunk's length as a fraction of ``progress_every``, less what the last report took
+(reading the roadmap, which grows with it)."""
+CHUNK_LEAST = 0.2
+"""A chunk's least length as a fraction of ``progress_every``."""
 SIMPLIFY_FRACTION = 0.1
 """Seconds of path simplification per run, as a fraction of the time limit (at least
 :data:`SIMPLIFY_LEAST`, at most :data:`SIMPLIFY_LIMIT`), shared by the segments; not
@@ -199,76 +203,6 @@ def check_params(spec: PlannerSpec, params: Mapping[str, object]) -> dict[str, P
 
 
 # --- validity --------------------------------------------------------------------------------
-
-
-class _Validity:
-    """Our collision checks of OMPL states and straight-line motions, counted."""
-
-    def __init__(self, space: PlanningSpace, world: CollisionWorld, resolution: float) -> None:
-        self.space, self.world, self.resolution = space, world, resolution
-        self.checks = 0
-        self.known: set[bytes] = set()
-        """Motions known to be valid (both ends' reals, either order): a continued
-        roadmap's edges, checked once in a batch."""
-
-    def valid(self, reals: FloatArray) -> BoolArray:
-        """(N,) whether the rows of (N, R) reals are valid."""
-        self.checks += len(reals)
-        return check_batch(self.world, self.space.to_configs(reals), names=False).valid
-
-    def state(self, state: State) -> bool:
-        return bool(self.valid(self.space.read(state)[None])[0])
-
-    def motion(self, start: State, goal: State) -> bool:
-        """Whether every point after ``start`` on the motion is valid (the planners call
-        this from a valid start), all checked in one call."""
-        a, b = self.space.read(start)[None], self.space.read(goal)[None]
-        if self.known and a.tobytes() + b.tobytes() in self.known:
-            return True
-        steps = int(self.space.steps(a, b, self.resolution)[0])
-        t = np.arange(1, steps + 1) / steps
-        return bool(self.valid(self.space.interpolate(a, b, t)).all())
-
-    def edges(self, a: FloatArray, b: FloatArray) -> BoolArray:
-        """(E,) whether the straight-line edges between the rows of (E, R) reals are valid,
-        checked together by :func:`vizmo.collision.check_edges` (which stops each edge at
-        its first invalid point); counts the points up to there."""
-        if len(a) == 0:
-            return np.zeros(0, bool)
-        result = check_edges(
-            self.world, self.space.to_configs(a), self.space.to_configs(b), self.resolution
-        )
-        reached = np.where(result.valid, 1.0, np.nan_to_num(result.first_invalid))
-        self.checks += int(np.sum(np.round(reached * result.steps) + 1))
-        return result.valid
-
-    def remember(self, a: FloatArray, b: FloatArray) -> None:
-        """Motions between the rows of ``a`` and ``b`` are valid (either way)."""
-        for x, y in zip(a, b, strict=True):
-            self.known.add(x.tobytes() + y.tobytes())
-            self.known.add(y.tobytes() + x.tobytes())
-
-    def frames(self, states: FloatArray) -> tuple[FloatArray, IntArray]:
-        """(F, R) the points of the motions between consecutive rows of (K, R) reals, both
-        ends included, and for each point the row it stands on (-1 between)."""
-        a, b = states[:-1], states[1:]
-        steps = self.space.steps(a, b, self.resolution)
-        owner = np.repeat(np.arange(len(steps)), steps)
-        k = np.arange(len(owner)) - np.repeat(np.cumsum(steps) - steps, steps)
-        points = self.space.interpolate(a[owner], b[owner], k / steps[owner])
-        rows = np.append(np.where(k == 0, owner, -1), len(states) - 1)
-        return np.concatenate([points, states[-1:]]), rows.astype(np.int64)
-
-
-class _MotionValidator(ob.MotionValidator):  # type: ignore[misc]
-    """OMPL's motion checks answered by :meth:`_Validity.motion`."""
-
-    def __init__(self, si: Any, validity: _Validity) -> None:
-        super().__init__(si)
-        self._validity = validity
-
-    def checkMotion(self, s1: State, s2: State) -> bool:  # noqa: N802 (OMPL's name)
-        return self._validity.motion(s1, s2)
 
 
 class _Seeded(ob.ValidStateSampler):  # type: ignore[misc]
@@ -420,7 +354,7 @@ def _seed_graph(
     roadmap: Roadmap,
     environment: Environment,
     space: PlanningSpace,
-    validity: _Validity,
+    validity: Validity,
     *,
     check_motions: bool,
 ) -> Graph:
@@ -451,37 +385,55 @@ def _seed_graph(
 
 
 class _Reporter:
-    """Progress reports, at most one per ``every`` x :data:`CHUNK_FRACTION` seconds unless
-    forced; ``graph`` reads the roadmap as it stands (it is called between chunks only)."""
+    """Progress reports, one when :meth:`due` unless forced; ``graph`` reads the roadmap as
+    it stands (it is called between chunks only). The first is due counting from when the
+    run was asked for (``called``: the set-up counts), each next from the last."""
 
     def __init__(
         self,
         callback: Callable[[Progress], None] | None,
         every: float,
+        *,
+        called: float,
         began: float,
-        validity: _Validity,
+        validity: Validity,
         space: PlanningSpace,
     ) -> None:
         self.callback, self.every, self.began = callback, every, began
         self.validity, self.space = validity, space
-        self.last = -np.inf
+        self.last = called
+        """When the last report was made."""
+        self.cost = 0.0
+        """Seconds the last report took."""
         self.counts = (0, 0, 0)
+        self.snapshot_checks = -1
+        """The checks made when the last report with a roadmap was made."""
+
+    def _due_at(self) -> float:
+        return self.last + self.every * CHUNK_FRACTION - self.cost
 
     @property
     def chunk(self) -> float:
-        return self.every * CHUNK_FRACTION
+        """Seconds to solve until the next report is due."""
+        return max(self._due_at() - time.perf_counter(), self.every * CHUNK_LEAST)
 
     def due(self) -> bool:
-        return self.callback is not None and time.perf_counter() - self.last >= self.chunk
+        return self.callback is not None and time.perf_counter() >= self._due_at()
 
     def report(self, graph: Callable[[], Graph] | None, *, force: bool = False) -> None:
-        """A report with the roadmap that ``graph`` reads (None: the counts of the last)."""
+        """A report with the roadmap that ``graph`` reads (None: the counts of the last).
+        A forced report with a roadmap is left out when the last one had a roadmap and no
+        check was made since (nothing changed)."""
         if self.callback is None or not (force or self.due()):
             return
+        if force and graph is not None and self.snapshot_checks == self.validity.checks:
+            return
+        began = time.perf_counter()
         snapshot = None
         if graph is not None:
             snapshot = _roadmap(self.space, graph(), 0)
             self.counts = (snapshot.node_count, snapshot.edge_count, snapshot.component_count)
+            self.snapshot_checks = self.validity.checks
         now = time.perf_counter()
         nodes, edges, components = self.counts
         self.callback(
@@ -495,6 +447,7 @@ class _Reporter:
             )
         )
         self.last = time.perf_counter()
+        self.cost = self.last - began
 
 
 # --- the runs ----------------------------------------------------------------------------------
@@ -531,7 +484,7 @@ class _Job:
     params: dict[str, ParamValue]
     request: PlanRequest
     space: PlanningSpace
-    validity: _Validity
+    validity: Validity
     queries: list[dict[int, FloatArray]]
     seed: Graph | None
     reporter: _Reporter
@@ -613,15 +566,13 @@ def _space_information(
         return sampler
 
     si.setValidStateSamplerAllocator(allocate_sampler)
-    validator = _MotionValidator(si, validity)
+    validator = MotionValidator(si, validity)
     si.setMotionValidator(validator)
     si.setup()
     return si, [validator, allocate_sampler, made, allocator]
 
 
-def _simplify(
-    si: Any, validity: _Validity, outcome: _Outcome, budget: float, enabled: bool
-) -> None:
+def _simplify(si: Any, validity: Validity, outcome: _Outcome, budget: float, enabled: bool) -> None:
     """Each solved segment's states shortened within ``budget`` seconds in all (each
     segment its share); unchanged without ``enabled``. See :func:`_shorten`."""
     began = time.perf_counter()
@@ -643,7 +594,7 @@ def _simplify(
     outcome.simplify_time = time.perf_counter() - began
 
 
-def _shorten(si: Any, validity: _Validity, states: FloatArray, seconds: float) -> FloatArray:
+def _shorten(si: Any, validity: Validity, states: FloatArray, seconds: float) -> FloatArray:
     """A path's states after OMPL's simplifier, if every point our local planner puts on
     the result is valid; else after the vertex shortcuts alone (which join existing states
     only, each new motion checked); else as they were.
@@ -784,7 +735,9 @@ def _run_ompl(job: _Job) -> _Outcome:
     if job.milestones and isinstance(planner, og.PRM):
         target = job.milestones
         _grow_prm(planner, job, graph, lambda: planner.milestoneCount() >= target)
-    outcome = _Outcome(queries=outcomes, graph=graph())
+    final = graph()
+    job.reporter.report(lambda: final, force=True)
+    outcome = _Outcome(queries=outcomes, graph=final)
     _simplify(si, validity, outcome, _simplify_budget(job.request), job.request.simplify)
     del keep_alive
     return outcome
@@ -863,7 +816,7 @@ def _run_lazy(job: _Job) -> _Outcome:
 
 
 def _path(
-    validity: _Validity, space: PlanningSpace, nodes: FloatArray, segments: list[FloatArray]
+    validity: Validity, space: PlanningSpace, nodes: FloatArray, segments: list[FloatArray]
 ) -> Path:
     """The segments' states joined (each next segment starts where the last ended), split
     into local-planner steps; node ids where a state is a roadmap vertex."""
@@ -904,6 +857,7 @@ def plan_request(
     Raises :class:`PlanningError` for anything about the request or the problem (unknown
     planner or parameter included).
     """
+    called = time.perf_counter()
     if not progress_every > 0:
         raise PlanningError(f"progress_every must be positive, got {progress_every}")
     try:
@@ -940,7 +894,7 @@ def plan_request(
         )
     for index, given in zip(indices, waypoints, strict=True):
         _check_waypoints(world, space, given, index)
-    validity = _Validity(space, world, request.resolution)
+    validity = Validity(space, world, request.resolution)
     seed = None
     if roadmap is not None:
         lazy = spec is lazy_prm.LAZY_PRM_SPEC
@@ -954,7 +908,14 @@ def plan_request(
         validity=validity,
         queries=waypoints,
         seed=seed,
-        reporter=_Reporter(progress, progress_every, began, validity, space),
+        reporter=_Reporter(
+            progress,
+            progress_every,
+            called=called,
+            began=began,
+            validity=validity,
+            space=space,
+        ),
         deadline=began + request.time_limit,
         milestones=milestones,
     )
