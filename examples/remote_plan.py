@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vizmo.client import Job, PlanRequest, VizmoClient
+from vizmo.client import Job, JobResult, PlanRequest, VizmoClient
 from vizmo.demo.scenes import narrow, write_demo
 from vizmo.demo.workspaces import NARROW_MOUTH_X
 from vizmo.formats import query as query_format
@@ -51,7 +51,7 @@ def write_problem(folder: Path) -> Path:
 
 def show(job: Job) -> None:
     """The job's progress on stderr, one line rewritten in place."""
-    if job.result is not None:
+    if isinstance(job.result, JobResult):
         counts = f"nodes {job.result.nodes}  edges {job.result.edges}  {job.result.time:.1f} s"
     elif job.progress is not None:
         counts = f"nodes {job.progress.nodes}  edges {job.progress.edges}"
@@ -104,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
             client.revoke_token(token.id)
 
     result = job.result
+    if not isinstance(result, JobResult):
+        print(f"job {job.id} ended {job.state.value}: {job.error}", file=sys.stderr)
+        return 1
     summary = {
         "workspace": workspace.id,
         "uploaded": sorted(item.path for item in uploaded),

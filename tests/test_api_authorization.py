@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -354,7 +354,14 @@ JOB = {
     "query": SCENE["query"],
     "request": {"planner": "RRTConnect", "time_limit": 0.3, "seed": 7},
 }
-"""A short job on the scene (the narrow plates: RRTConnect plans until its time limit)."""
+"""A short job on the scene (the narrow plates)."""
+BENCHMARK = {
+    "env": ENV,
+    "query": SCENE["query"],
+    "runs": [{"planner": "RRTConnect", "time_limit": 0.3}],
+    "seeds": [1],
+}
+"""A benchmark of one short run on the scene."""
 NO_JOB = "00000000deadbeef"
 """A job id for the calls that are refused before any job is looked up."""
 
@@ -385,14 +392,21 @@ def _stop(target: Target, job: str) -> None:
         target.world.client(OWNER).post(f"{target.base}/jobs/{job}/cancel")
 
 
-def _start_job(client: TestClient, target: Target) -> httpx2.Response:
-    if _fresh(target):
-        scene = {f"scene/{name}": content for name, content in scene_files().items()}
-        assert upload(target.world.client(OWNER), target.workspace, scene).status_code == 201
-    response: httpx2.Response = client.post(f"{target.base}/jobs", json=JOB)
-    if response.status_code == 201:
-        _stop(target, response.json()["id"])
-    return response
+def _starting(
+    route: str, body: Mapping[str, object]
+) -> Callable[[TestClient, Target], httpx2.Response]:
+    """The call that starts a job by POST to ``route`` (then cancels it)."""
+
+    def start(client: TestClient, target: Target) -> httpx2.Response:
+        if _fresh(target):
+            scene = {f"scene/{name}": content for name, content in scene_files().items()}
+            assert upload(target.world.client(OWNER), target.workspace, scene).status_code == 201
+        response: httpx2.Response = client.post(f"{target.base}/{route}", json=body)
+        if response.status_code == 201:
+            _stop(target, response.json()["id"])
+        return response
+
+    return start
 
 
 def _get_job(client: TestClient, target: Target) -> httpx2.Response:
@@ -421,7 +435,15 @@ def _job_roadmap(client: TestClient, target: Target) -> httpx2.Response:
 
 
 JOB_ROUTES = [
-    Route("POST", f"{W}/jobs", Role.EDITOR, 201, _start_job, mutates=True),
+    Route("POST", f"{W}/jobs", Role.EDITOR, 201, _starting("jobs", JOB), mutates=True),
+    Route(
+        "POST",
+        f"{W}/benchmarks",
+        Role.EDITOR,
+        201,
+        _starting("benchmarks", BENCHMARK),
+        mutates=True,
+    ),
     Route("GET", f"{W}/jobs", Role.VIEWER, 200, lambda c, t: c.get(f"{t.base}/jobs")),
     Route("GET", f"{W}/jobs/{{job_id}}", Role.VIEWER, 200, _get_job, mutates=True),
     Route("POST", f"{W}/jobs/{{job_id}}/cancel", Role.EDITOR, 200, _cancel_job, mutates=True),

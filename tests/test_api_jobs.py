@@ -131,7 +131,10 @@ def test_a_job_runs_and_saves_its_roadmap_and_path(api: Api, tmp_path: Path) -> 
             "edges",
             "components",
             "collision_checks",
+            "runs_done",
+            "runs_total",
         }
+        assert running["payload"]["progress"]["runs_total"] == 0  # no benchmark
         finished, skipped = receive_until(socket, job_event("job_finished", job["id"]), 20)
     payload = finished["payload"]
     assert finished["actor"] == "bob"
@@ -307,3 +310,63 @@ def test_the_planner_catalog(sqlite_api: Api) -> None:
     assert prm["schema"]["type"] == "object" and "max_nearest_neighbors" in str(prm["schema"])
     samplers = {s["name"]: s for s in catalog["samplers"]}
     assert "uniform" in samplers and set(samplers["gaussian"]) == {"name", "description", "schema"}
+
+
+# --- benchmarks ----------------------------------------------------------------------------
+
+
+def test_a_benchmark_job_saves_its_rows_and_ompl_log(sqlite_api: Api) -> None:
+    workspace, _alice, bob, carol = team(sqlite_api)
+    runs = [{"planner": "RRTConnect", "time_limit": 5}, {"planner": "prm", "time_limit": 5}]
+    body = {**MAZE, "runs": runs, "seeds": [1, 2], "out_csv": "bench/maze.csv"}
+    with connect(carol, f"/ws/workspaces/{workspace}") as socket:
+        response = bob.post(f"{API}/workspaces/{workspace}/benchmarks", json=body)
+        assert response.status_code == 201, response.text
+        job = response.json()
+        assert job["kind"] == "benchmark" and job["request"] is None
+        assert [r["planner"] for r in job["benchmark"]["runs"]] == ["RRTConnect", "PRM"]
+        assert job["command"].count("vizmo plan") == 4 and "--seed 2" in job["command"]
+        progressed, _ = receive_until(
+            socket,
+            lambda m: (
+                job_event("job_progress", job["id"])(m)
+                and m["payload"]["progress"]["runs_done"] > 0
+            ),
+            JOB_TIMEOUT,
+        )
+        assert progressed["payload"]["progress"]["runs_total"] == 4
+        finished, _ = receive_until(socket, job_event("job_finished", job["id"]), JOB_TIMEOUT)
+    assert finished["payload"]["state"] == "succeeded", finished["payload"]["error"]
+    ended = wait_finished(carol, workspace, job["id"])
+    result = ended["result"]
+    assert result["runs"] == 4 and result["errors"] == 0
+    assert [s["label"] for s in result["summary"]] == ["RRTConnect", "PRM"]
+    assert all(s["runs"] == 2 and s["success_rate"] == 1.0 for s in result["summary"])
+    log_name = ended["files"]["out_log"]
+    assert log_name.startswith("maze/maze-benchmark-") and log_name.endswith(".log")
+    assert {f["path"] for f in result["files"]} == {"bench/maze.csv", log_name}
+
+    rows = download(carol, workspace, "bench/maze.csv").text.splitlines()
+    assert len(rows) == 1 + 4 and rows[0].startswith("config,")
+    log = download(carol, workspace, log_name).text
+    assert log.startswith("OMPL version") and "2 planners" in log
+    history = carol.get(f"{API}/workspaces/{workspace}/history/bench/maze.csv").json()
+    assert history[0]["message"].startswith(f"benchmark job {job['id']}: 2 configurations")
+
+
+def test_bad_benchmark_requests_are_refused(sqlite_api: Api) -> None:
+    workspace, _alice, bob, carol = team(sqlite_api)
+    url = f"{API}/workspaces/{workspace}/benchmarks"
+    runs = [{"planner": "RRTConnect", "time_limit": 1}]
+
+    def refused(status: int, *, client: TestClient = bob, **body: Any) -> str:
+        message: str = error_of(client.post(url, json={**MAZE, **body}), status)["message"]
+        return message
+
+    assert "Nonesuch" in refused(422, runs=[{"planner": "Nonesuch"}], seeds=[1])
+    assert "out of range" in refused(422, runs=runs, seeds=[0])
+    assert "a benchmark may hold 1000" in refused(422, runs=runs * 2, seeds=list(range(1, 502)))
+    assert "no query 4" in refused(422, runs=runs, seeds=[1], query_index=4)
+    assert "share a file" in refused(422, runs=runs, seeds=[1], out_csv="a.x", out_log="a.x")
+    assert refused(422, runs=[], seeds=[1])
+    assert refused(403, client=carol, runs=runs, seeds=[1])

@@ -30,6 +30,7 @@ from vizmo import cli
 from vizmo.api.openapi import OPENAPI_REFS
 from vizmo.client import (
     ApiError,
+    JobResult,
     JobState,
     JobTimeoutError,
     PlanRequest,
@@ -451,7 +452,7 @@ def test_the_client_follows_a_job(client: VizmoClient, tmp_path: Path) -> None:
         workspace, started.id, on_progress=lambda job: seen.append(job.state), timeout=60
     )
     assert ended.state is JobState.SUCCEEDED and seen[-1] is JobState.SUCCEEDED
-    assert ended.result is not None and ended.result.solved
+    assert isinstance(ended.result, JobResult) and ended.result.solved
     saved = {item.path: item.revision for item in ended.result.files}
     assert saved == {"out/r.map": 1, "out/p.path": 1}
     assert client.download(workspace, "out/p.path").startswith(b"VIZMO_PATH_FILE")

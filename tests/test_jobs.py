@@ -24,8 +24,18 @@ from vizmo.formats.registry import read_environment, read_path, read_roadmap
 from vizmo.jobs.process import Limits, death_message, run_isolated
 from vizmo.jobs.run import failure_message, run_job
 from vizmo.jobs.runners import JobCallbacks, LocalRunner
-from vizmo.jobs.spec import Ending, JobProgress, JobSpec, Outcome
+from vizmo.jobs.spec import (
+    BenchmarkSpec,
+    BenchmarkStats,
+    Ending,
+    JobProgress,
+    JobSpec,
+    JobStats,
+    Outcome,
+    Spec,
+)
 from vizmo.model import Environment
+from vizmo.planning.benchmark import BenchmarkRequest
 from vizmo.planning.request import PlanRequest
 from vizmo.planning.run import PlanningError
 from vizmo.scene import decode_roadmap
@@ -111,7 +121,7 @@ class Watched:
         return self.outcome
 
 
-def in_thread(spec: JobSpec, limits: Limits, cancelled: Callable[[], bool]) -> Watched:
+def in_thread(spec: Spec, limits: Limits, cancelled: Callable[[], bool]) -> Watched:
     """``run_isolated`` in a thread of its own, watched."""
     watched = Watched()
 
@@ -147,7 +157,7 @@ def test_a_job_solves_its_problem_and_the_path_checks_valid(tmp_path: Path) -> N
     output = outcome.output
     assert output is not None
     stats = output.stats
-    assert stats.solved and stats.exact
+    assert isinstance(stats, JobStats) and stats.solved and stats.exact
     assert stats.nodes >= 2 and stats.collision_checks > 0
     assert 0 < stats.simplified_length <= stats.path_length + 1e-9
     assert set(output.files) == {"runs/maze.map", "runs/maze.path"}
@@ -270,7 +280,7 @@ def test_the_planner_keeps_to_the_time_limit() -> None:
     assert outcome.ending is Ending.SUCCEEDED, (outcome.error, outcome.log)
     assert outcome.output is not None
     stats = outcome.output.stats
-    assert not stats.solved
+    assert isinstance(stats, JobStats) and not stats.solved
     assert 0.9 <= stats.time <= 1.5  # OMPL stops on its timed condition
     assert spent < 1.0 + Limits().grace  # the start, the loading and the output: well within
 
@@ -355,3 +365,45 @@ def test_death_messages() -> None:
 def test_a_runner_needs_a_worker() -> None:
     with pytest.raises(ValueError, match="at least 1 worker"):
         LocalRunner(workers=0)
+
+
+def benchmark(
+    *planners: str, seeds: tuple[int, ...] = (1, 2), time_limit: float = 5
+) -> BenchmarkSpec:
+    """The maze, each planner once per seed."""
+    runs = [PlanRequest(planner=name, time_limit=time_limit) for name in planners]
+    return BenchmarkSpec(
+        files=demo_files("maze"),
+        env="maze/maze.env",
+        query="maze/maze.query",
+        benchmark=BenchmarkRequest(runs=runs, seeds=list(seeds)),
+        out_csv="runs/maze.csv",
+        out_log="runs/maze.log",
+    )
+
+
+def test_a_benchmark_job_reports_each_run_and_writes_its_csv_and_log() -> None:
+    watched = in_thread(benchmark("RRTConnect", "KPIECE1"), Limits(), lambda: False)
+    outcome = watched.wait_done(60)
+    assert outcome.ending is Ending.SUCCEEDED, (outcome.error, outcome.log)
+    assert outcome.output is not None
+    stats = outcome.output.stats
+    assert isinstance(stats, BenchmarkStats) and stats.runs == 4 and stats.errors == 0
+    assert [s.label for s in stats.summary] == ["RRTConnect", "KPIECE1"]
+    done = [report.runs_done for _, report in watched.reports if report.runs_total == 4]
+    assert done[-1] == 4 and done == sorted(done)
+    files = outcome.output.files
+    assert set(files) == {"runs/maze.csv", "runs/maze.log"}
+    assert len(files["runs/maze.csv"].decode().splitlines()) == 1 + 4
+    assert files["runs/maze.log"].decode().startswith("OMPL version")
+
+
+def test_a_benchmark_job_is_cancelled_within_a_second() -> None:
+    cancel = threading.Event()
+    watched = in_thread(benchmark("PRM", seeds=(7, 8, 9), time_limit=20), Limits(), cancel.is_set)
+    watched.wait_running()
+    cancel.set()
+    asked = time.monotonic()
+    outcome = watched.wait_done(10)
+    assert outcome.ending is Ending.CANCELLED
+    assert watched.ended is not None and watched.ended - asked < 1.0

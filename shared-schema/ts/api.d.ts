@@ -230,6 +230,23 @@ export interface paths {
         patch: operations["update_workspace_api_v1_workspaces__workspace_id__patch"];
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/benchmarks": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Start a benchmark job */
+        post: operations["start_benchmark_api_v1_workspaces__workspace_id__benchmarks_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/buffers/mesh": {
         parameters: {
             query?: never;
@@ -596,6 +613,100 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * BenchmarkCreate
+         * @description Start a benchmark job: every configuration of ``runs`` once per seed of ``seeds`` on
+         *     one query, each run in a process of its own (a crash or a timeout is that run's row).
+         */
+        BenchmarkCreate: {
+            /**
+             * Env
+             * @description the environment (or OMPL.app .cfg problem) file
+             */
+            env: string;
+            /**
+             * Out Csv
+             * @description default: <env stem>-benchmark-<job>.csv beside the env
+             */
+            out_csv?: string | null;
+            /**
+             * Out Log
+             * @description default: <env stem>-benchmark-<job>.log beside the env
+             */
+            out_log?: string | null;
+            /**
+             * Query
+             * @description None: the problem file's own query
+             */
+            query?: string | null;
+            /**
+             * Query Index
+             * @description which query of the query file
+             * @default 0
+             */
+            query_index: number;
+            /**
+             * Runs
+             * @description planner configurations (their seeds and queries are replaced)
+             */
+            runs: components["schemas"]["PlanRequest"][];
+            /**
+             * Seeds
+             * @description OMPL's random seeds, one run each
+             */
+            seeds: number[];
+        };
+        /**
+         * BenchmarkOutcome
+         * @description A succeeded benchmark's figures (the summary per configuration) and the file
+         *     revisions it saved (the CSV and the OMPL log).
+         */
+        BenchmarkOutcome: {
+            /**
+             * Duration
+             * @description seconds the benchmark took
+             */
+            duration: number;
+            /**
+             * Errors
+             * @description runs that gave no result (an error, a crash, a timeout)
+             */
+            errors: number;
+            /** Files */
+            files: components["schemas"]["JobFileRef"][];
+            /** Runs */
+            runs: number;
+            /** Summary */
+            summary: components["schemas"]["PlannerSummary"][];
+        };
+        /**
+         * BenchmarkRequest
+         * @description Every configuration of ``runs`` run once per seed of ``seeds`` on query ``query``.
+         */
+        BenchmarkRequest: {
+            /**
+             * Grace
+             * @description seconds past a run's time limit before it is killed
+             * @default 10
+             */
+            grace: number;
+            /**
+             * Query
+             * @description the query of the query set to solve
+             * @default 0
+             */
+            query: number;
+            /**
+             * Runs
+             * @description planner configurations; each run replaces seed and query
+             */
+            runs: components["schemas"]["PlanRequest"][];
+            /**
+             * Seeds
+             * @description OMPL's random seeds, one run each
+             */
+            seeds: number[];
+        };
         /** Body_import_workspace_api_v1_workspaces_import_post */
         Body_import_workspace_api_v1_workspaces_import_post: {
             /**
@@ -1062,10 +1173,26 @@ export interface components {
              * @description the environment's
              */
             meshes?: components["schemas"]["JobFileRef"][];
-            /** Out Map */
-            out_map: string;
-            /** Out Path */
-            out_path: string;
+            /**
+             * Out Csv
+             * @description a benchmark's rows
+             */
+            out_csv?: string | null;
+            /**
+             * Out Log
+             * @description a benchmark's OMPL log
+             */
+            out_log?: string | null;
+            /**
+             * Out Map
+             * @description a planner run's roadmap
+             */
+            out_map?: string | null;
+            /**
+             * Out Path
+             * @description a planner run's path
+             */
+            out_path?: string | null;
             query?: components["schemas"]["JobFileRef"] | null;
         };
         /**
@@ -1079,14 +1206,22 @@ export interface components {
             files: components["schemas"]["JobFileRef"][];
             /** Job Id */
             job_id: string;
-            result: components["schemas"]["JobResult"] | null;
+            /** Result */
+            result: components["schemas"]["JobResult"] | components["schemas"]["BenchmarkOutcome"] | null;
             state: components["schemas"]["JobState"];
         };
+        /**
+         * JobKind
+         * @enum {string}
+         */
+        JobKind: "plan" | "benchmark";
         /** Job */
         JobOut: {
+            /** @description a benchmark's, as run */
+            benchmark: components["schemas"]["BenchmarkRequest"] | null;
             /**
              * Command
-             * @description the equivalent `vizmo plan` command line
+             * @description the equivalent `vizmo plan` command line (a benchmark: one per run)
              */
             command: string;
             /**
@@ -1101,15 +1236,17 @@ export interface components {
             finished_at: string | null;
             /** Id */
             id: string;
+            kind: components["schemas"]["JobKind"];
             /**
              * Owner
              * @description who started it
              */
             owner: string | null;
             progress: components["schemas"]["JobProgressValues"] | null;
-            /** @description as run: the planner's name and a seed filled in */
-            request: components["schemas"]["PlanRequest"];
-            result: components["schemas"]["JobResult"] | null;
+            /** @description a planner run's, as run: the planner's name and a seed filled in */
+            request: components["schemas"]["PlanRequest"] | null;
+            /** Result */
+            result: components["schemas"]["JobResult"] | components["schemas"]["BenchmarkOutcome"] | null;
             /** Started At */
             started_at: string | null;
             state: components["schemas"]["JobState"];
@@ -1132,6 +1269,18 @@ export interface components {
             elapsed: number;
             /** Nodes */
             nodes: number;
+            /**
+             * Runs Done
+             * @description a benchmark's runs finished
+             * @default 0
+             */
+            runs_done: number;
+            /**
+             * Runs Total
+             * @description a benchmark's runs in all (0: no benchmark)
+             * @default 0
+             */
+            runs_total: number;
         };
         /**
          * JobProgressed
@@ -1329,6 +1478,41 @@ export interface components {
              * @description draws from the valid-state sampler
              */
             uses_sampler: boolean;
+        };
+        /**
+         * PlannerSummary
+         * @description One configuration's runs in figures (medians and quartiles of all its runs' times, the
+         *     median length over its solved runs, the median checks over runs without an error).
+         */
+        PlannerSummary: {
+            /** Collision Checks Median */
+            collision_checks_median: number | null;
+            /** Config */
+            config: number;
+            /** Errors */
+            errors: number;
+            /** Label */
+            label: string;
+            /** Params */
+            params: {
+                [key: string]: boolean | number | string;
+            };
+            /** Path Length Median */
+            path_length_median: number | null;
+            /** Planner */
+            planner: string;
+            /** Runs */
+            runs: number;
+            /** Solved */
+            solved: number;
+            /** Success Rate */
+            success_rate: number;
+            /** Time Median */
+            time_median: number;
+            /** Time Q1 */
+            time_q1: number;
+            /** Time Q3 */
+            time_q3: number;
         };
         /** PongMessage */
         PongMessage: {
@@ -2371,6 +2555,41 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["WorkspaceOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    start_benchmark_api_v1_workspaces__workspace_id__benchmarks_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["BenchmarkCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
                 };
             };
             /** @description Validation Error */

@@ -2,7 +2,16 @@
 and return the pydantic models the service's routes are declared with (re-exported here)."""
 
 from vizmo.api.schemas import FileOut, Health, Me, TokenCreated, UserOut, WorkspaceOut
-from vizmo.jobs.records import JobFileRef, JobFiles, JobOut, JobProgressValues, JobResult
+from vizmo.jobs.records import (
+    BenchmarkOutcome,
+    JobFileRef,
+    JobFiles,
+    JobKind,
+    JobOut,
+    JobProgressValues,
+    JobResult,
+)
+from vizmo.planning.benchmark import BenchmarkRequest, PlannerSummary
 from vizmo.planning.request import PlanRequest
 from vizmo.store.tables import JobState
 
@@ -13,11 +22,14 @@ Job = JobOut
 
 __all__ = [
     "ApiError",
+    "BenchmarkOutcome",
+    "BenchmarkRequest",
     "FileOut",
     "Health",
     "Job",
     "JobFileRef",
     "JobFiles",
+    "JobKind",
     "JobOut",
     "JobProgressValues",
     "JobResult",
@@ -25,6 +37,7 @@ __all__ = [
     "JobTimeoutError",
     "Me",
     "PlanRequest",
+    "PlannerSummary",
     "StaleRevision",
     "TokenCreated",
     "UserOut",

@@ -26,7 +26,7 @@ from vizmo.api.schemas import (
     WorkspaceCreate,
     WorkspaceOut,
 )
-from vizmo.jobs.records import JobCreate, JobOut
+from vizmo.jobs.records import BenchmarkCreate, JobCreate, JobOut
 from vizmo.planning.request import PlanRequest
 
 from . import routes
@@ -313,6 +313,35 @@ class VizmoClient:
             out_path=out_path,
         )
         return self._call(routes.START_JOB, json=body, workspace_id=workspace)
+
+    @calls(routes.START_BENCHMARK)
+    def start_benchmark(
+        self,
+        workspace: str,
+        env: str,
+        query: str | None,
+        runs: list[PlanRequest],
+        seeds: list[int],
+        *,
+        query_index: int = 0,
+        out_csv: str | None = None,
+        out_log: str | None = None,
+    ) -> JobOut:
+        """Start a benchmark job: every planner configuration of ``runs`` once per seed on
+        query ``query_index``; the rows are saved as CSV to ``out_csv`` and OMPL's benchmark
+        log to ``out_log`` (default: beside the environment, named after it and the job).
+        Its result holds the summary per configuration."""
+        body = _body(
+            BenchmarkCreate,
+            env=env,
+            query=query,
+            query_index=query_index,
+            runs=runs,
+            seeds=seeds,
+            out_csv=out_csv,
+            out_log=out_log,
+        )
+        return self._call(routes.START_BENCHMARK, json=body, workspace_id=workspace)
 
     @calls(routes.JOBS)
     def jobs(self, workspace: str, limit: int = 100) -> list[JobOut]:

@@ -22,7 +22,7 @@ from vizmo.api.schemas import (
     WorkspaceCreate,
     WorkspaceOut,
 )
-from vizmo.jobs.records import JobCreate, JobOut
+from vizmo.jobs.records import BenchmarkCreate, JobCreate, JobOut
 
 if TYPE_CHECKING:
     from vizmo.api.routes.planners import Catalog
@@ -133,6 +133,14 @@ START_JOB: Route[JobOut] = Route(
     status=201,
     body="json",
     model=JobCreate,
+)
+START_BENCHMARK: Route[JobOut] = Route(
+    "POST",
+    "/workspaces/{workspace_id}/benchmarks",
+    TypeAdapter(JobOut),
+    status=201,
+    body="json",
+    model=BenchmarkCreate,
 )
 JOBS: Route[list[JobOut]] = Route(
     "GET", "/workspaces/{workspace_id}/jobs", TypeAdapter(list[JobOut]), query=("limit",)

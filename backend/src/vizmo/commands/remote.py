@@ -266,11 +266,16 @@ def parameter(text: str) -> tuple[str, str]:
 def progress_line(job: Job) -> str:
     """A job's state and counts on one line: its progress while it runs, its result's
     statistics once it succeeded."""
-    if job.result is not None:
-        done = job.result
+    from vizmo.jobs.records import BenchmarkOutcome
+
+    done, now = job.result, job.progress
+    if isinstance(done, BenchmarkOutcome):
+        counts = f"runs {done.runs}  errors {done.errors}  took {done.duration:.1f} s"
+    elif done is not None:
         counts = f"nodes {done.nodes}  edges {done.edges}  planned {done.time:.1f} s"
-    elif job.progress is not None:
-        now = job.progress
+    elif now is not None and now.runs_total:
+        counts = f"runs {now.runs_done}/{now.runs_total}  elapsed {now.elapsed:.1f} s"
+    elif now is not None:
         counts = f"nodes {now.nodes}  edges {now.edges}  elapsed {now.elapsed:.1f} s"
     else:
         counts = ""

@@ -1,4 +1,4 @@
-"""Planner jobs: a pure function (:func:`vizmo.jobs.run.run_job`) run in a process of its own
+"""Planner jobs: a pure function (:func:`vizmo.jobs.run.run_spec`) run in a process of its own
 (:mod:`vizmo.jobs.process`), by a local pool or Celery workers (:mod:`vizmo.jobs.runners`,
 :mod:`vizmo.jobs.celery_app`), and the API's side (:mod:`vizmo.jobs.manager`).
 

@@ -40,7 +40,7 @@ from celery.result import AsyncResult
 
 from vizmo.jobs.process import Limits, run_isolated
 from vizmo.jobs.runners import JobCallbacks
-from vizmo.jobs.spec import Ending, JobProgress, JobSpec, Outcome
+from vizmo.jobs.spec import SPECS, Ending, JobProgress, Outcome, Spec
 
 TASK = "vizmo.jobs.plan"
 CHANNELS = "vizmo:job:*"
@@ -107,7 +107,7 @@ def run_task(
         if client.exists(cancel_key(job_id)):
             outcome = Outcome(ending=Ending.CANCELLED, error="cancelled before it started")
             return outcome.model_dump_json()
-        spec = JobSpec.model_validate_json(spec_json)
+        spec = SPECS.validate_json(spec_json)
         looked = [0.0, False]
 
         def cancelled() -> bool:
@@ -162,7 +162,7 @@ class CeleryRunner:
         self._listener = threading.Thread(target=self._listen, name="vizmo-jobs", daemon=True)
         self._listener.start()
 
-    def submit(self, job_id: str, spec: JobSpec, callbacks: JobCallbacks) -> None:
+    def submit(self, job_id: str, spec: Spec, callbacks: JobCallbacks) -> None:
         with self._lock:
             self._jobs[job_id] = _Watched(callbacks)
         self.app.send_task(

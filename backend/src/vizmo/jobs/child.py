@@ -1,6 +1,6 @@
 """The inside of a job's process (started by :mod:`vizmo.jobs.process` with the ``spawn``
 start method). It imports only the standard library up front, so it says hello and starts
-its heartbeat before the planning code loads; then it runs :func:`vizmo.jobs.run.run_job`
+its heartbeat before the planning code loads; then it runs :func:`vizmo.jobs.run.run_spec`
 and sends what happens through its end of a pipe, each message a tuple:
 
 - ``("hello", pid)`` first, ``("beat",)`` every :data:`BEAT` seconds while the interpreter
@@ -138,17 +138,17 @@ def main(spec_json: str, connection: Connection, cancel: CancelFlag, setting: Se
     sender.send(("hello", os.getpid()))
     threading.Thread(target=_heartbeat, args=(sender, cancel), daemon=True).start()
     try:
-        from vizmo.jobs.run import run_job
-        from vizmo.jobs.spec import JobProgress, JobSpec
+        from vizmo.jobs.run import run_spec
+        from vizmo.jobs.spec import SPECS, JobProgress
 
-        spec = JobSpec.model_validate_json(spec_json)
+        spec = SPECS.validate_json(spec_json)
         if memory:
             _limit_memory(memory)
 
         def report(progress: JobProgress) -> None:
             sender.send(("progress", progress))
 
-        output = run_job(spec, report)
+        output = run_spec(spec, report)
     except MemoryError:
         sender.send(("error", "out of memory"))
     except Exception as error:

@@ -1,10 +1,11 @@
-"""The API's side of the jobs: :class:`JobManager` checks a job request against the
-workspace and the catalog, gathers the files it reads (at their revisions) into a
-:class:`~vizmo.jobs.spec.JobSpec`, records the job, hands it to the runner, and turns what
-the runner reports into job records, WebSocket events (``job_progress`` at least every
-0.5 s, ``job_finished`` once) and, for a job that succeeded, new file revisions authored
-by the job's owner. The newest roadmap snapshot of each job is kept on disk (the data
-folder's ``jobs/``), where every API process of the same data folder finds it."""
+"""The API's side of the jobs: :class:`JobManager` checks a job request (a planner run or a
+benchmark) against the workspace and the catalog, gathers the files it reads (at their
+revisions) into a :class:`~vizmo.jobs.spec.JobSpec` or :class:`~vizmo.jobs.spec.BenchmarkSpec`,
+records the job, hands it to the runner, and turns what the runner reports into job records,
+WebSocket events (``job_progress`` at least every 0.5 s, ``job_finished`` once) and, for a
+job that succeeded, new file revisions authored by the job's owner. The newest roadmap
+snapshot of each job is kept on disk (the data folder's ``jobs/``), where every API process
+of the same data folder finds it."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
 from vizmo.api import workspace_files as loaded
@@ -27,16 +29,21 @@ from vizmo.formats.env import mesh_names
 from vizmo.formats.registry import extension
 from vizmo.jobs.process import Limits
 from vizmo.jobs.records import (
+    MAX_BENCHMARK_RUNS,
+    BenchmarkCreate,
+    BenchmarkOutcome,
     JobCreate,
     JobFileRef,
     JobFiles,
     JobFinished,
+    JobKind,
     JobProgressed,
     JobProgressValues,
     JobResult,
 )
 from vizmo.jobs.runners import JobCallbacks, LocalRunner, Runner
-from vizmo.jobs.spec import Ending, JobProgress, JobSpec, Outcome
+from vizmo.jobs.spec import BenchmarkSpec, Ending, JobProgress, JobSpec, JobStats, Outcome, Spec
+from vizmo.planning.benchmark import BenchmarkRequest
 from vizmo.planning.catalog import CatalogError, planner_spec, validate_params
 from vizmo.planning.request import PlanRequest
 from vizmo.planning.results import command_line
@@ -121,10 +128,34 @@ def default_output(env: str, request: PlanRequest, suffix: str) -> str:
 class Prepared:
     """A checked job request: what to record and what to run."""
 
-    request: PlanRequest
+    kind: JobKind
+    request: PlanRequest | BenchmarkRequest
     files: JobFiles
-    spec: JobSpec
+    spec: Spec
     command: str
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    """The workspace files a job reads, at their current revisions."""
+
+    env: RevisionInfo
+    query: RevisionInfo | None
+    start_map: RevisionInfo | None
+    meshes: list[RevisionInfo]
+
+    def read(self) -> list[RevisionInfo]:
+        given = (self.query, self.start_map)
+        return [self.env, *self.meshes, *(r for r in given if r is not None)]
+
+    def job_files(self, **outputs: str) -> JobFiles:
+        return JobFiles(
+            env=_ref(self.env),
+            query=None if self.query is None else _ref(self.query),
+            map=None if self.start_map is None else _ref(self.start_map),
+            meshes=[_ref(m) for m in self.meshes],
+            **outputs,
+        )
 
 
 class JobManager:
@@ -178,10 +209,16 @@ class JobManager:
 
     # --- starting ----------------------------------------------------------------------
 
-    def prepare(self, workspace_id: str, body: JobCreate) -> Prepared:
-        """Check a job request against the catalog and the workspace: 422 for a request the
-        catalog refuses or files that do not read, 404 for a file that is not there."""
-        request = checked_request(body.request)
+    def _inputs(
+        self,
+        workspace_id: str,
+        env_name: str,
+        query_name: str | None,
+        map_name: str | None,
+        query_index: int | None,
+    ) -> _Inputs:
+        """The workspace files a job reads, checked: 404 for a file that is not there, 422
+        for files that do not read or a query index the query file lacks."""
         with self.services.db.read() as session:
             heads = {info.path: info for info in files.list_files(session, workspace_id)}
 
@@ -191,39 +228,46 @@ class JobManager:
                 raise not_found(f"no file {path!r} in this workspace (the {what})")
             return heads[path]
 
-        env = need(body.env, "environment")
-        query = None if body.query is None else need(body.query, "query")
-        start_map = None if body.map is None else need(body.map, "roadmap to continue from")
+        env = need(env_name, "environment")
+        query = None if query_name is None else need(query_name, "query")
+        start_map = None if map_name is None else need(map_name, "roadmap to continue from")
         if query is None and extension(env.path) != ".cfg":
             raise invalid(f"{env.path} holds no query: name a query file")
         found = loaded.checkout(self.services, workspace_id)
         environment = loaded.environment(self.services, found, env.path)
         if query is not None:
             queries = loaded.queries(self.services, found, environment, query.path)
-            if request.query is not None and request.query >= len(queries.queries):
+            if query_index is not None and query_index >= len(queries.queries):
                 raise invalid(
-                    f"no query {request.query} in {query.path}: it has {len(queries.queries)}"
+                    f"no query {query_index} in {query.path}: it has {len(queries.queries)}"
                 )
         meshes = self._mesh_files(found, environment, heads)
+        return _Inputs(env, query, start_map, meshes)
+
+    def _spec_files(self, inputs: _Inputs, outputs: list[str]) -> dict[str, bytes]:
+        """The content of every file the job reads; 422 when an output would replace one of
+        them (but the roadmap it continues: a job may save its continuation over it), or two
+        outputs are one file."""
+        read = inputs.read()
+        names = {r.path for r in read} - {r.path for r in [inputs.start_map] if r is not None}
+        for out in outputs:
+            if out in names:
+                raise invalid(f"the output {out} would replace a file the job reads")
+        if len(set(outputs)) < len(outputs):
+            raise invalid(f"the outputs cannot share a file: {', '.join(outputs)}")
+        return {r.path: self._content(r) for r in read}
+
+    def prepare(self, workspace_id: str, body: JobCreate) -> Prepared:
+        """Check a planner job request against the catalog and the workspace (see
+        :meth:`_inputs`)."""
+        request = checked_request(body.request)
+        inputs = self._inputs(workspace_id, body.env, body.query, body.map, request.query)
+        env, query, start_map = inputs.env, inputs.query, inputs.start_map
         out_map = workspace_path(body.out_map or default_output(env.path, request, ".map"))
         out_path = workspace_path(body.out_path or default_output(env.path, request, ".path"))
-        inputs = {env.path, *(m.path for m in meshes), *([query.path] if query else [])}
-        for out in (out_map, out_path):
-            if out in inputs:
-                raise invalid(f"the output {out} would replace a file the job reads")
-        if out_map == out_path:
-            raise invalid(f"the roadmap and the path cannot both be saved as {out_map}")
-        read = [env, *meshes, *(r for r in (query, start_map) if r is not None)]
-        job_files = JobFiles(
-            env=_ref(env),
-            query=None if query is None else _ref(query),
-            map=None if start_map is None else _ref(start_map),
-            meshes=[_ref(m) for m in meshes],
-            out_map=out_map,
-            out_path=out_path,
-        )
+        job_files = inputs.job_files(out_map=out_map, out_path=out_path)
         spec = JobSpec(
-            files={r.path: self._content(r) for r in read},
+            files=self._spec_files(inputs, [out_map, out_path]),
             env=env.path,
             query=None if query is None else query.path,
             map=None if start_map is None else start_map.path,
@@ -239,7 +283,48 @@ class JobManager:
             out_map=out_map,
             out_path=out_path,
         )
-        return Prepared(request, job_files, spec, shlex.join(command))
+        return Prepared(JobKind.PLAN, request, job_files, spec, shlex.join(command))
+
+    def prepare_benchmark(self, workspace_id: str, body: BenchmarkCreate, job_id: str) -> Prepared:
+        """Check a benchmark request: every configuration against the catalog, at most
+        :data:`MAX_BENCHMARK_RUNS` runs, the seeds in OMPL's range, and the files as for a
+        planner job."""
+        runs = [checked_request(run) for run in body.runs]
+        count = len(runs) * len(body.seeds)
+        if count > MAX_BENCHMARK_RUNS:
+            raise invalid(f"{count} runs: a benchmark may hold {MAX_BENCHMARK_RUNS} at most")
+        try:
+            benchmark = BenchmarkRequest(runs=runs, seeds=body.seeds, query=body.query_index)
+        except ValidationError as error:
+            raise invalid(error.errors()[0]["msg"]) from None
+        inputs = self._inputs(workspace_id, body.env, body.query, None, body.query_index)
+        env, query = inputs.env, inputs.query
+        stem = posixpath.splitext(env.path)[0]
+        out_csv = workspace_path(body.out_csv or f"{stem}-benchmark-{job_id}.csv")
+        out_log = workspace_path(body.out_log or f"{stem}-benchmark-{job_id}.log")
+        spec = BenchmarkSpec(
+            files=self._spec_files(inputs, [out_csv, out_log]),
+            env=env.path,
+            query=None if query is None else query.path,
+            benchmark=benchmark,
+            out_csv=out_csv,
+            out_log=out_log,
+        )
+        lines = [
+            shlex.join(
+                command_line(
+                    run,
+                    env=env.path,
+                    query=spec.query,
+                    map_in=None,
+                    out_map=default_output(env.path, run, ".map"),
+                    out_path=default_output(env.path, run, ".path"),
+                )
+            )
+            for _, run in benchmark.jobs()
+        ]
+        job_files = inputs.job_files(out_csv=out_csv, out_log=out_log)
+        return Prepared(JobKind.BENCHMARK, benchmark, job_files, spec, "\n".join(lines))
 
     def _content(self, info: RevisionInfo) -> bytes:
         assert info.blob is not None
@@ -270,9 +355,20 @@ class JobManager:
         return [heads[name] for name in names]
 
     def submit(self, workspace_id: str, owner: User, body: JobCreate) -> stored.JobRow:
-        """Record a job and hand it to the runner."""
-        prepared = self.prepare(workspace_id, body)
+        """Record a planner job and hand it to the runner."""
+        return self._submit(workspace_id, owner, stored.new_id(), self.prepare(workspace_id, body))
+
+    def submit_benchmark(
+        self, workspace_id: str, owner: User, body: BenchmarkCreate
+    ) -> stored.JobRow:
+        """Record a benchmark job and hand it to the runner."""
         job_id = stored.new_id()
+        prepared = self.prepare_benchmark(workspace_id, body, job_id)
+        return self._submit(workspace_id, owner, job_id, prepared)
+
+    def _submit(
+        self, workspace_id: str, owner: User, job_id: str, prepared: Prepared
+    ) -> stored.JobRow:
         with self.services.db.write() as session:
             row = stored.create(
                 session,
@@ -282,6 +378,7 @@ class JobManager:
                 request=prepared.request.model_dump(mode="json"),
                 files=prepared.files.model_dump(mode="json"),
                 command=prepared.command,
+                kind=prepared.kind.value,
             )
         with self._lock:
             self._done[job_id] = threading.Event()
@@ -369,8 +466,7 @@ class JobManager:
             saved: list[RevisionInfo] = []
             result = None
             if outcome.output is not None and state is JobState.SUCCEEDED:
-                request = PlanRequest.model_validate(job.request)
-                message = f"planner job {job_id}: {request.planner} seed {request.seed}"
+                message = _save_message(job)
                 for path, data in sorted(outcome.output.files.items()):
                     info = files.save(
                         session,
@@ -384,7 +480,13 @@ class JobManager:
                     )
                     saved.append(info)
                 refs = [JobFileRef(path=i.path, revision=i.number) for i in saved]
-                result = JobResult(**outcome.output.stats.model_dump(), files=refs)
+                stats = outcome.output.stats
+                figures = stats.model_dump()
+                result = (
+                    JobResult(**figures, files=refs)
+                    if isinstance(stats, JobStats)
+                    else BenchmarkOutcome(**figures, files=refs)
+                )
                 error = None
             progress = None
             if outcome.progress is not None:
@@ -472,6 +574,18 @@ class JobManager:
             return self._snapshot_file(job_id).read_bytes()
         except FileNotFoundError:
             return None
+
+
+def _save_message(job: stored.JobRow) -> str:
+    """The message of the revisions a job saves."""
+    if job.kind == JobKind.BENCHMARK:
+        benchmark = BenchmarkRequest.model_validate(job.request)
+        return (
+            f"benchmark job {job.id}: {len(benchmark.runs)} configurations x "
+            f"{len(benchmark.seeds)} seeds"
+        )
+    request = PlanRequest.model_validate(job.request)
+    return f"planner job {job.id}: {request.planner} seed {request.seed}"
 
 
 def _ref(info: RevisionInfo) -> JobFileRef:

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from multiprocessing.process import BaseProcess
 
 from vizmo.jobs import child
-from vizmo.jobs.spec import Ending, JobOutput, JobProgress, JobSpec, Outcome
+from vizmo.jobs.spec import Ending, JobOutput, JobProgress, Outcome, Spec
 
 POLL = 0.05
 """Seconds between looks at the pipe, the clock and the cancel flag."""
@@ -88,9 +88,9 @@ def death_message(exitcode: int, log: str = "") -> str:
 class _Watch:
     """The calling thread's view of one running job process."""
 
-    def __init__(self, spec: JobSpec, limits: Limits) -> None:
+    def __init__(self, spec: Spec, limits: Limits) -> None:
         self.limits = limits
-        self.time_limit = spec.request.time_limit
+        self.time_limit = spec.time_budget
         descriptor, self.log_path = tempfile.mkstemp(prefix="vizmo-job-", suffix=".log")
         os.close(descriptor)
         self.reader, writer = _CONTEXT.Pipe(duplex=False)
@@ -178,14 +178,14 @@ class _Watch:
 
 
 def run_isolated(
-    spec: JobSpec,
+    spec: Spec,
     *,
     limits: Limits | None = None,
     cancelled: Callable[[], bool] = lambda: False,
     on_start: Callable[[int], None] | None = None,
     on_progress: Callable[[JobProgress], None] | None = None,
 ) -> Outcome:
-    """Run :func:`vizmo.jobs.run.run_job` on ``spec`` in a new process and watch it to the
+    """Run :func:`vizmo.jobs.run.run_spec` on ``spec`` in a new process and watch it to the
     end (see the module's docstring). ``on_start`` gets the process id once it runs."""
     watch = _Watch(spec, limits or Limits())
     try:

@@ -1,13 +1,15 @@
-"""A job as a pure function: :func:`run_job` writes the spec's files into a temporary folder,
-reads the problem from there, runs the planner (reporting progress), and returns the
-statistics, the files it wrote and the equivalent command line. It touches no database and
-no workspace: the caller decides where the output goes."""
+"""A job as a pure function: :func:`run_spec` writes the spec's files into a temporary folder,
+reads the problem from there, runs the planner (:func:`run_job`) or the benchmark
+(:func:`run_benchmark_job`) reporting progress, and returns the statistics and the files it
+wrote. It touches no database and no workspace: the caller decides where the output goes."""
 
 from __future__ import annotations
 
 import posixpath
 import tempfile
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from vizmo.errors import FormatError
@@ -15,8 +17,17 @@ from vizmo.formats import env as env_format
 from vizmo.formats import ompl_problem
 from vizmo.formats import query as query_format
 from vizmo.formats.registry import extension, read_environment, read_roadmap
-from vizmo.jobs.spec import JobOutput, JobProgress, JobSpec, JobStats
+from vizmo.jobs.spec import (
+    BenchmarkSpec,
+    BenchmarkStats,
+    JobOutput,
+    JobProgress,
+    JobSpec,
+    JobStats,
+    Spec,
+)
 from vizmo.model import Environment, QuerySet
+from vizmo.planning.benchmark import run_benchmark
 from vizmo.planning.catalog import CatalogError
 from vizmo.planning.request import Progress
 from vizmo.planning.results import command_line, write_results
@@ -47,7 +58,7 @@ def _write_files(root: Path, files: dict[str, bytes]) -> None:
         target.write_bytes(content)
 
 
-def load_problem(root: Path, spec: JobSpec) -> tuple[Environment, QuerySet]:
+def load_problem(root: Path, spec: Spec) -> tuple[Environment, QuerySet]:
     """The environment (geometry loaded) and the queries of a spec whose files are in
     ``root``; without a query file the environment must be a problem that holds one."""
     env_file = root / workspace_path(spec.env)
@@ -67,17 +78,67 @@ def _relative(target: str, start_file: str) -> str:
     return posixpath.relpath(workspace_path(target), posixpath.dirname(workspace_path(start_file)))
 
 
-def run_job(spec: JobSpec, report: Callable[[JobProgress], None]) -> JobOutput:
-    """Run the spec's planner request on its files; ``report`` gets the progress at least
-    every :data:`PROGRESS_EVERY` seconds while the planner runs (with the roadmap so far as
-    a VZRM buffer when the planner gives a snapshot)."""
+def run_spec(spec: Spec, report: Callable[[JobProgress], None]) -> JobOutput:
+    """Run a job of either kind."""
+    if isinstance(spec, BenchmarkSpec):
+        return run_benchmark_job(spec, report)
+    return run_job(spec, report)
+
+
+@contextmanager
+def _unpacked(spec: Spec, names: list[str | None]) -> Iterator[Path]:
+    """A temporary folder holding the spec's files, which must include ``names``."""
     given = {workspace_path(name) for name in spec.files}
-    for name in (spec.env, spec.query, spec.map):
+    for name in names:
         if name is not None and workspace_path(name) not in given:
             raise PlanningError(f"the job was given no file {name}")
     with tempfile.TemporaryDirectory(prefix="vizmo-job-") as folder:
         root = Path(folder)
         _write_files(root, spec.files)
+        yield root
+
+
+def run_benchmark_job(spec: BenchmarkSpec, report: Callable[[JobProgress], None]) -> JobOutput:
+    """Run the spec's benchmark, its runs one after another in this process (the job's own:
+    a run that crashes it fails the benchmark job; a run that raises is a row with its
+    error); ``report`` gets the progress after each run. The output holds the rows as CSV
+    and OMPL's benchmark log."""
+    began = time.perf_counter()
+    with _unpacked(spec, [spec.env, spec.query]) as root:
+        environment, queries = load_problem(root, spec)
+        if spec.benchmark.query >= len(queries.queries):
+            raise PlanningError(
+                f"no query {spec.benchmark.query}: the problem has {len(queries.queries)}"
+            )
+        report(JobProgress(runs_total=len(list(spec.benchmark.jobs()))))
+
+        def progress(done: int, total: int) -> None:
+            report(
+                JobProgress(elapsed=time.perf_counter() - began, runs_done=done, runs_total=total)
+            )
+
+        result = run_benchmark(
+            environment, queries, spec.benchmark, progress=progress, isolate=False
+        )
+    name = posixpath.splitext(posixpath.basename(spec.out_log))[0]
+    log = result.to_ompl_log(name, posixpath.basename(spec.env))
+    summary = result.summary()
+    return JobOutput(
+        stats=BenchmarkStats(
+            runs=len(result.rows),
+            errors=sum(s.errors for s in summary),
+            duration=result.duration,
+            summary=summary,
+        ),
+        files={spec.out_csv: result.to_csv().encode(), spec.out_log: log.encode()},
+    )
+
+
+def run_job(spec: JobSpec, report: Callable[[JobProgress], None]) -> JobOutput:
+    """Run the spec's planner request on its files; ``report`` gets the progress at least
+    every :data:`PROGRESS_EVERY` seconds while the planner runs (with the roadmap so far as
+    a VZRM buffer when the planner gives a snapshot)."""
+    with _unpacked(spec, [spec.env, spec.query, spec.map]) as root:
         environment, queries = load_problem(root, spec)
         start_map = None
         if spec.map is not None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from vizmo.jobs.process import Limits, run_isolated
-from vizmo.jobs.spec import Ending, JobProgress, JobSpec, Outcome
+from vizmo.jobs.spec import Ending, JobProgress, Outcome, Spec
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,7 @@ class JobCallbacks:
 
 
 class Runner(Protocol):
-    def submit(self, job_id: str, spec: JobSpec, callbacks: JobCallbacks) -> None:
+    def submit(self, job_id: str, spec: Spec, callbacks: JobCallbacks) -> None:
         """Queue the job; returns at once."""
 
     def cancel(self, job_id: str) -> None:
@@ -46,7 +46,7 @@ class Runner(Protocol):
 
 
 class _LocalJob:
-    def __init__(self, spec: JobSpec, callbacks: JobCallbacks) -> None:
+    def __init__(self, spec: Spec, callbacks: JobCallbacks) -> None:
         self.spec, self.callbacks = spec, callbacks
         self.cancel = threading.Event()
         self.pid: int | None = None
@@ -66,7 +66,7 @@ class LocalRunner:
         self._jobs: dict[str, _LocalJob] = {}
         self._lock = threading.Lock()
 
-    def submit(self, job_id: str, spec: JobSpec, callbacks: JobCallbacks) -> None:
+    def submit(self, job_id: str, spec: Spec, callbacks: JobCallbacks) -> None:
         job = _LocalJob(spec, callbacks)
         with self._lock:
             if job_id in self._jobs:

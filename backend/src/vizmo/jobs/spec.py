@@ -6,9 +6,11 @@ so it travels through a pipe, a Celery broker or a result backend alike."""
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
+from vizmo.planning.benchmark import BenchmarkRequest, PlannerSummary
 from vizmo.planning.request import PlanRequest
 
 BYTES_AS_BASE64 = ConfigDict(ser_json_bytes="base64", val_json_bytes="base64")
@@ -21,6 +23,7 @@ class JobSpec(BaseModel):
 
     model_config = BYTES_AS_BASE64
 
+    kind: Literal["plan"] = "plan"
     files: dict[str, bytes] = Field(description="workspace path -> content")
     env: str
     query: str | None = Field(default=None, description="None: the problem file's own query")
@@ -28,6 +31,39 @@ class JobSpec(BaseModel):
     request: PlanRequest
     out_map: str
     out_path: str
+
+    @property
+    def time_budget(self) -> float:
+        """Seconds of planning the job may take (loading and saving aside)."""
+        return self.request.time_limit
+
+
+class BenchmarkSpec(BaseModel):
+    """A benchmark: every configuration of ``benchmark`` once per seed on the files' problem;
+    the rows go to ``out_csv``, OMPL's benchmark log to ``out_log``."""
+
+    model_config = BYTES_AS_BASE64
+
+    kind: Literal["benchmark"] = "benchmark"
+    files: dict[str, bytes] = Field(description="workspace path -> content")
+    env: str
+    query: str | None = Field(default=None, description="None: the problem file's own query")
+    benchmark: BenchmarkRequest
+    out_csv: str
+    out_log: str
+
+    @property
+    def time_budget(self) -> float:
+        """Every run's time limit and grace (each builds its problem and simplifies)."""
+        runs = self.benchmark.runs
+        seeds = len(self.benchmark.seeds)
+        return sum(r.time_limit + self.benchmark.grace for r in runs) * seeds
+
+
+Spec = JobSpec | BenchmarkSpec
+"""A job's spec, of either kind."""
+SPECS: TypeAdapter[Spec] = TypeAdapter(Annotated[Spec, Field(discriminator="kind")])
+"""Reads either kind of spec from its JSON."""
 
 
 class JobProgress(BaseModel):
@@ -40,6 +76,8 @@ class JobProgress(BaseModel):
     edges: int = 0
     components: int = 0
     collision_checks: int = 0
+    runs_done: int = Field(default=0, description="a benchmark's runs finished")
+    runs_total: int = Field(default=0, description="a benchmark's runs in all (0: no benchmark)")
     roadmap: bytes | None = Field(
         default=None, description="the roadmap so far as a VZRM buffer, when the run took one"
     )
@@ -61,17 +99,28 @@ class JobStats(BaseModel):
     collision_checks: int
 
 
+class BenchmarkStats(BaseModel):
+    """A benchmark's figures: its runs, those that failed, and the summary per
+    configuration."""
+
+    runs: int
+    errors: int
+    duration: float = Field(description="seconds the benchmark took")
+    summary: list[PlannerSummary]
+
+
 class JobOutput(BaseModel):
-    """What a job made: its statistics, the files written (workspace path -> content: the
-    roadmap, and the path when one was found), the final roadmap as a VZRM buffer, and the
-    equivalent ``vizmo plan`` command line."""
+    """What a job made: its statistics (a planner run's, or a benchmark's), the files
+    written (workspace path -> content: the roadmap, and the path when one was found; a
+    benchmark's CSV and log), and a planner run's final roadmap as a VZRM buffer and
+    equivalent ``vizmo plan`` command line (a benchmark's record holds one per run)."""
 
     model_config = BYTES_AS_BASE64
 
-    stats: JobStats
+    stats: JobStats | BenchmarkStats
     files: dict[str, bytes]
     roadmap: bytes | None = None
-    command: list[str]
+    command: list[str] = Field(default_factory=list)
 
 
 class Ending(StrEnum):

@@ -1,6 +1,7 @@
-"""Planner jobs of a workspace: start one (editors), list them and follow one (viewers),
-cancel one (editors), and fetch the roadmap of a running job as it grows. Progress and the
-end of a job also arrive on the workspace WebSocket (``job_progress``, ``job_finished``)."""
+"""Planner jobs of a workspace: start one, or a benchmark (editors), list them and follow
+one (viewers), cancel one (editors), and fetch the roadmap of a running job as it grows.
+Progress and the end of a job also arrive on the workspace WebSocket (``job_progress``,
+``job_finished``)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,16 @@ from vizmo.api.problems import ApiError, not_found
 from vizmo.api.services import Services, get_services
 from vizmo.jobs.manager import JobManager
 from vizmo.jobs.records import (
+    BenchmarkCreate,
+    BenchmarkOutcome,
     JobCreate,
     JobFiles,
+    JobKind,
     JobOut,
     JobProgressValues,
     JobResult,
 )
+from vizmo.planning.benchmark import BenchmarkRequest
 from vizmo.planning.request import PlanRequest
 from vizmo.store import jobs as stored
 
@@ -35,15 +40,20 @@ def manager_of(services: Services) -> JobManager:
 
 
 def job_out(job: stored.JobRow) -> JobOut:
+    kind = JobKind(job.kind)
+    plan = kind is JobKind.PLAN
+    outcome = JobResult if plan else BenchmarkOutcome
     return JobOut(
         id=job.id,
         workspace_id=job.workspace_id,
         owner=job.owner,
+        kind=kind,
         state=job.state,
-        request=PlanRequest.model_validate(job.request),
+        request=PlanRequest.model_validate(job.request) if plan else None,
+        benchmark=None if plan else BenchmarkRequest.model_validate(job.request),
         files=JobFiles.model_validate(job.files),
         progress=None if job.progress is None else JobProgressValues(**job.progress),
-        result=None if job.result is None else JobResult.model_validate(job.result),
+        result=None if job.result is None else outcome.model_validate(job.result),
         error=job.error,
         command=job.command,
         created_at=job.created_at,
@@ -55,6 +65,12 @@ def job_out(job: stored.JobRow) -> JobOut:
 @router.post("/jobs", status_code=201, summary="Start a planner job")
 def start_job(body: JobCreate, access: EditorDep, services: ServicesDep) -> JobOut:
     job = manager_of(services).submit(access.workspace.id, access.user, body)
+    return job_out(job)
+
+
+@router.post("/benchmarks", status_code=201, summary="Start a benchmark job")
+def start_benchmark(body: BenchmarkCreate, access: EditorDep, services: ServicesDep) -> JobOut:
+    job = manager_of(services).submit_benchmark(access.workspace.id, access.user, body)
     return job_out(job)
 
 
