@@ -8,7 +8,8 @@ from enum import StrEnum
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from vizmo.planning.benchmark import BenchmarkRequest, PlannerSummary
+from vizmo.jobs.spec import BenchmarkStats, JobStats
+from vizmo.planning.benchmark import BenchmarkRequest
 from vizmo.planning.request import PlanRequest
 from vizmo.store.tables import JobState
 
@@ -56,29 +57,16 @@ class JobProgressValues(BaseModel):
     runs_total: int = Field(default=0, description="a benchmark's runs in all (0: no benchmark)")
 
 
-class JobResult(BaseModel):
+class JobResult(JobStats):
     """A succeeded job's statistics and the file revisions it saved."""
 
-    solved: bool
-    exact: bool
-    time: float = Field(description="seconds of planning")
-    nodes: int
-    edges: int
-    connected_components: int
-    path_length: float
-    simplified_length: float
-    collision_checks: int
     files: list[JobFileRef] = Field(description="the roadmap and path saved")
 
 
-class BenchmarkOutcome(BaseModel):
+class BenchmarkOutcome(BenchmarkStats):
     """A succeeded benchmark's figures (the summary per configuration) and the file
     revisions it saved (the CSV and the OMPL log)."""
 
-    runs: int
-    errors: int = Field(description="runs that gave no result (an error, a crash, a timeout)")
-    duration: float = Field(description="seconds the benchmark took")
-    summary: list[PlannerSummary]
     files: list[JobFileRef]
 
 

@@ -110,7 +110,7 @@ def run_benchmark_job(spec: BenchmarkSpec, report: Callable[[JobProgress], None]
             raise PlanningError(
                 f"no query {spec.benchmark.query}: the problem has {len(queries.queries)}"
             )
-        report(JobProgress(runs_total=len(list(spec.benchmark.jobs()))))
+        report(JobProgress(runs_total=len(spec.benchmark.runs) * len(spec.benchmark.seeds)))
 
         def progress(done: int, total: int) -> None:
             report(
@@ -187,17 +187,7 @@ def run_job(spec: JobSpec, report: Callable[[JobProgress], None]) -> JobOutput:
             out_path=spec.out_path,
         )
         return JobOutput(
-            stats=JobStats(
-                solved=result.solved,
-                exact=result.exact,
-                time=result.time,
-                nodes=result.nodes,
-                edges=result.edges,
-                connected_components=result.connected_components,
-                path_length=result.path_length,
-                simplified_length=result.simplified_length,
-                collision_checks=result.collision_checks,
-            ),
+            stats=JobStats.model_validate(result, from_attributes=True),
             files=written,
             roadmap=roadmap_buffer(environment, result.roadmap),
             command=command,

@@ -104,7 +104,7 @@ class BenchmarkStats(BaseModel):
     configuration."""
 
     runs: int
-    errors: int
+    errors: int = Field(description="runs that gave no result (an error, a crash, a timeout)")
     duration: float = Field(description="seconds the benchmark took")
     summary: list[PlannerSummary]
 
