@@ -332,6 +332,48 @@ WORKSPACE_ROUTES = [
         200,
         lambda c, t: c.get(f"{t.base}/buffers/path", params=SCENE),
     ),
+    Route(
+        "GET",
+        f"{W}/buffers/roadmap-validity",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/buffers/roadmap-validity", params=SCENE),
+    ),
+    Route(
+        "GET",
+        f"{W}/scene/path-validity",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/scene/path-validity", params=SCENE),
+    ),
+    Route(
+        "GET",
+        f"{W}/buffers/roadmap-intermediates",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/buffers/roadmap-intermediates", params=SCENE),
+    ),
+    Route(
+        "GET",
+        f"{W}/buffers/edge-frames",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/buffers/edge-frames", params={**SCENE, "row": 0}),
+    ),
+    Route(
+        "GET",
+        f"{W}/scene/roadmap-node",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/scene/roadmap-node", params={**SCENE, "row": 1}),
+    ),
+    Route(
+        "GET",
+        f"{W}/scene/roadmap-edge",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/scene/roadmap-edge", params={**SCENE, "row": 0}),
+    ),
     *(
         Route(
             "POST",

@@ -6,6 +6,7 @@ These routes do not depend on the database, so they run on SQLite only."""
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,14 +20,20 @@ from tests.api_support import API, Api, error_of, make_app, scene_files, upload
 from vizmo.collision import CollisionWorld, check_batch, check_edges
 from vizmo.collision.clearance import clearance
 from vizmo.demo.scenes import narrow
+from vizmo.demo.workspaces import demo_workspaces
+from vizmo.formats import path as path_format
 from vizmo.formats import query as query_format
+from vizmo.formats import roadmap as roadmap_format
 from vizmo.formats.registry import read_environment, read_path, read_roadmap
 from vizmo.kinematics.forward import body_transforms, geometry_transforms, recentring_offsets
+from vizmo.model import Path as RobotPath
+from vizmo.model import Roadmap
 from vizmo.scene import (
     decode_mesh,
     decode_path_frames,
     decode_roadmap,
     decode_roadmap_configs,
+    decode_roadmap_validity,
     path_buffer,
     roadmap_buffer,
     scene_document,
@@ -257,3 +264,146 @@ def test_non_finite_and_oversized_batches_are_refused(
     monkeypatch.setattr("vizmo.api.routes.compute.MAX_BATCH", 3)
     big = {"env": "narrow.env", "robots": {"0": random_configs(4).tolist()}}
     assert "at most 3" in error_of(client.post(url, json=big), 413)["message"]
+
+
+demo_files = functools.cache(demo_workspaces)
+"""The demo workspaces (planned anew, a few seconds), once per test process."""
+
+
+@pytest.fixture
+def demos(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[TestClient, dict[str, str]]]:
+    """A client and the demo workspaces it owns: name -> workspace id."""
+    with Api(make_app(tmp_path / "data", None)) as api:
+        client = api.token_client("demouser")
+        ids = {}
+        for demo in demo_files():
+            ids[demo.name] = api.create_workspace(client, demo.name)
+            assert upload(client, ids[demo.name], demo.files).status_code == 201
+        yield client, ids
+
+
+def test_the_demo_paths_are_valid_frame_by_frame(
+    demos: tuple[TestClient, dict[str, str]],
+) -> None:
+    client, ids = demos
+    for demo in demo_files():
+        base = f"{API}/workspaces/{ids[demo.name]}"
+        response = client.get(f"{base}/scene/path-validity", params=demo.opens)
+        assert response.status_code == 200, response.text
+        validity = response.json()
+        scene = client.get(f"{base}/scene", params=demo.opens).json()
+        frames = scene["document"]["path"]["frames"]
+        assert frames > 2 and validity["frames"] == frames, demo.name
+        assert validity["valid"] == [True] * frames, demo.name
+        assert validity["colliding"] == [[]] * frames and validity["invalid"] == 0, demo.name
+
+
+def test_the_demo_roadmaps_are_valid_node_and_edge(
+    demos: tuple[TestClient, dict[str, str]],
+) -> None:
+    client, ids = demos
+    for demo in demo_files():
+        base = f"{API}/workspaces/{ids[demo.name]}"
+        scene = client.get(f"{base}/scene", params=demo.opens).json()
+        url = scene["buffers"]["roadmap_validity"]
+        assert url == (
+            f"{base}/buffers/roadmap-validity?env={demo.opens['env']}&map={demo.opens['map']}"
+        )
+        fetched = client.get(url)
+        assert fetched.status_code == 200, fetched.text
+        assert fetched.headers["content-type"] == "application/octet-stream"
+        nodes, edges = decode_roadmap_validity(fetched.content)
+        roadmap = scene["document"]["roadmap"]
+        assert (len(nodes), len(edges)) == (roadmap["nodes"], roadmap["edges"]), demo.name
+        assert nodes.all() and edges.all(), demo.name
+        etag = fetched.headers["etag"]
+        assert client.get(url, headers={"If-None-Match": etag}).status_code == 304
+
+
+THROUGH_PLATES = np.array(
+    [
+        [0.0, 0.0, 0.0, 0, 0, 0],  # in the slot: valid
+        [0.0, 0.75, 0.0, 0, 0, 0],  # in the upper plate (obstacle/1, body 2)
+        [0.0, -0.75, 0.0, 0, 0, 0],  # in the lower plate (obstacle/0, body 1)
+        [0.0, 2.5, 0.0, 0, 0, 0],  # above the plates: valid
+        [0.0, 3.9, 0.0, 0, 0, 0],  # partly above the boundary (y <= 4): the robot alone
+    ]
+)
+
+
+BESIDE = [6.5, 2.5, 6.5, 0, 0, 0]
+"""Beside the plates, level with the frame above them."""
+
+
+@pytest.fixture
+def through(started: tuple[Api, TestClient, str]) -> tuple[TestClient, str]:
+    """The small scene's workspace with ``through.path`` (THROUGH_PLATES), a roadmap of the
+    same configurations and BESIDE (``through.map``) whose edges cross a plate, pass beside
+    or touch invalid nodes, and ``links.path``, a path of legacy per-link poses."""
+    _api, client, workspace = started
+    environment = narrow().environment
+    configs = np.vstack([THROUGH_PLATES, [BESIDE]])
+    edges = np.array([[1, 0], [0, 3], [3, 5], [4, 3], [5, 3]])
+    roadmap = Roadmap.from_arrays(np.arange(6), configs, edges, env_file="narrow.env")
+    files = {
+        "through.path": path_format.dumps(
+            RobotPath(configs={0: THROUGH_PLATES}), environment
+        ).encode(),
+        "through.map": roadmap_format.dumps(roadmap, environment).encode(),
+        "links.path": path_format.dumps(
+            RobotPath(link_poses=np.zeros((3, 1, 6))), environment
+        ).encode(),
+    }
+    assert upload(client, workspace, files).status_code == 201
+    return client, workspace
+
+
+def test_path_validity_names_the_colliding_bodies(through: tuple[TestClient, str]) -> None:
+    client, workspace = through
+    base = f"{API}/workspaces/{workspace}"
+    opened = {"env": "narrow.env", "path": "through.path"}
+    response = client.get(f"{base}/scene/path-validity", params=opened)
+    assert response.status_code == 200, response.text
+    bodies = client.get(f"{base}/scene", params=opened).json()["document"]["bodies"]
+    assert [b["name"] for b in bodies] == ["robot/0", "obstacle/0", "obstacle/1"]
+    assert response.json() == {
+        "frames": 5,
+        "valid": [True, False, False, True, False],
+        "colliding": [[], [0, 2], [0, 1], [], [0]],
+        "invalid": 3,
+    }
+    expected = check_batch(CollisionWorld(narrow().environment), {0: THROUGH_PLATES})
+    assert response.json()["valid"] == expected.valid.tolist()
+
+
+def test_roadmap_validity_marks_a_node_in_a_plate_and_an_edge_through_one(
+    through: tuple[TestClient, str],
+) -> None:
+    client, workspace = through
+    base = f"{API}/workspaces/{workspace}"
+    opened = {"env": "narrow.env", "map": "through.map"}
+    urls = client.get(f"{base}/scene", params=opened).json()["buffers"]
+    _positions, pairs, _components = decode_roadmap(client.get(urls["roadmap"]).content)
+    assert pairs.tolist() == [[0, 1], [0, 3], [3, 4], [3, 5]]
+    nodes, edges = decode_roadmap_validity(client.get(urls["roadmap_validity"]).content)
+    assert nodes.tolist() == [True, False, False, True, False, True]
+    # (0 3) joins two valid nodes through the upper plate; (3 5) passes above it
+    assert edges.tolist() == [False, False, False, True]
+    valid = client.get(f"{base}/buffers/roadmap-validity", params=opened)
+    assert valid.content == client.get(urls["roadmap_validity"]).content
+
+
+def test_validity_errors(through: tuple[TestClient, str]) -> None:
+    client, workspace = through
+    base = f"{API}/workspaces/{workspace}"
+    legacy = client.get(
+        f"{base}/scene/path-validity", params={"env": "narrow.env", "path": "links.path"}
+    )
+    refused = error_of(legacy, 422)
+    assert refused["file"] == "links.path" and "per-link poses" in refused["message"]
+    no_path = error_of(client.get(f"{base}/scene/path-validity", params={"env": "narrow.env"}), 422)
+    assert "?path=" in no_path["message"]
+    no_map = client.get(f"{base}/buffers/roadmap-validity", params={"env": "narrow.env"})
+    assert "?map=" in error_of(no_map, 422)["message"]
+    missing = {"env": "narrow.env", "path": "nope.path"}
+    error_of(client.get(f"{base}/scene/path-validity", params=missing), 404)

@@ -20,11 +20,13 @@ from types import ModuleType
 from typing import Any
 
 import httpx2
+import numpy as np
 import pytest
 from pydantic import TypeAdapter
 
 from tests import api_support
-from tests.api_support import ADMIN_PASSWORD, Api, make_app
+from tests.api_support import ADMIN_PASSWORD, Api, make_app, scene_files
+from tests.samples_roadmap import hand_map_file, hand_roadmap
 from tests.servers import tail, vizmo_serve
 from vizmo import cli
 from vizmo.api.openapi import OPENAPI_REFS
@@ -40,8 +42,11 @@ from vizmo.client import (
 from vizmo.client.client import routes_of
 from vizmo.client.errors import error_of
 from vizmo.client.routes import Route
+from vizmo.collision import CollisionWorld
 from vizmo.commands import remote
+from vizmo.demo.scenes import narrow
 from vizmo.formats.registry import read_path, read_roadmap
+from vizmo.scene import roadmap_validity
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "remote_plan.py"
@@ -245,6 +250,29 @@ def test_upload_keeps_the_paths_under_a_folder(client: VizmoClient, tmp_path: Pa
         client.upload(workspace, [problem, clash])
     with pytest.raises(ValueError, match="nothing to upload"):
         client.upload(workspace, {})
+
+
+def test_the_scene_calls(client: VizmoClient) -> None:
+    workspace = client.create_workspace("picks").id
+    client.upload(workspace, scene_files() | {"items.map": hand_map_file()})
+    env, map = "narrow.env", "items.map"
+    node = client.roadmap_node(workspace, env, map, 1)
+    assert (node.row, node.id, node.degree, node.neighbors) == (1, 20, 3, [0, 2, 3])
+    edge = client.roadmap_edge(workspace, env, map, 2)
+    assert (edge.from_id, edge.to_id, edge.weight, edge.intermediates) == (20, 40, 4.0, 2)
+    with pytest.raises(ApiError) as refused:
+        client.roadmap_edge(workspace, env, map, 5)
+    assert refused.value.status == 422 and "no edge row 5" in refused.value.message
+    frames = client.edge_frames(workspace, env, map, 2, query="narrow.query", path="narrow.path")
+    assert frames.shape == (65, 3, 7) and frames.dtype == np.float32
+    _points, segments, edges = client.roadmap_intermediates(workspace, env, map)
+    assert segments.tolist() == [[1, 5], [5, 6], [6, 3], [2, 7], [7, 3]]
+    assert edges.tolist() == [2, 2, 2, 4, 4]
+    nodes, pairs = client.roadmap_validity(workspace, env, map)
+    direct = roadmap_validity(CollisionWorld(narrow().environment), hand_roadmap())
+    assert (nodes.tolist(), pairs.tolist()) == (direct[0].tolist(), direct[1].tolist())
+    validity = client.path_validity(workspace, env, "narrow.path", query="narrow.query")
+    assert (validity.frames, validity.valid, validity.invalid) == (2, [True, True], 0)
 
 
 # -- the commands through the app

@@ -206,14 +206,61 @@ def test_api_serves_on_the_published_port_and_data_volume() -> None:
     assert options == {"--host": "0.0.0.0", "--port": "8000", "--data": "/data"}
 
 
-def test_dockerfile_installs_the_backend() -> None:
+def _dockerfile_stages() -> list[list[str]]:
+    """The Dockerfile's instructions (continuations joined, comments dropped), stage by
+    stage: each list starts with its FROM."""
     lines = [
         line.strip()
         for line in DOCKERFILE.read_text().replace("\\\n", " ").splitlines()
         if line.strip() and not line.lstrip().startswith("#")
     ]
+    stages: list[list[str]] = []
+    for line in lines:
+        if line.startswith("FROM "):
+            stages.append([])
+        assert stages, f"an instruction before the first FROM: {line}"
+        stages[-1].append(line)
+    return stages
+
+
+def _environment_of(stage: list[str]) -> dict[str, str]:
+    """The variables a stage's ENV instructions set (the KEY=value form)."""
+    variables: dict[str, str] = {}
+    for line in stage:
+        if line.startswith("ENV "):
+            for item in shlex.split(line.removeprefix("ENV ")):
+                name, _, value = item.partition("=")
+                variables[name] = value
+    return variables
+
+
+def test_dockerfile_installs_the_backend() -> None:
+    lines = _dockerfile_stages()[-1]
     assert lines[0] == "FROM python:3.11-slim-bookworm"
     assert any(re.fullmatch(r"COPY backend/? \S+", line) for line in lines)
     assert any(re.match(r"RUN pip install .*backend", line) for line in lines)
     cmd = next(line for line in lines if line.startswith("CMD "))
     assert command_parses(yaml.safe_load(cmd.removeprefix("CMD ")))  # JSON-array (exec) form
+
+
+def test_dockerfile_builds_the_web_app_where_the_settings_look() -> None:
+    *builds, app = _dockerfile_stages()
+    named = {
+        match["name"]: stage
+        for stage in builds
+        if (match := re.fullmatch(r"FROM node:20-bookworm-slim AS (?P<name>\S+)", stage[0]))
+    }
+    assert len(named) == 1, [stage[0] for stage in builds]
+    ((name, stage),) = named.items()
+    workdir = next(line.split()[1] for line in stage if line.startswith("WORKDIR "))
+    # The build imports ../shared-schema/ts: it sits beside frontend/ as in the repository.
+    copies = {line.split()[-1].rstrip("/"): line for line in stage if line.startswith("COPY ")}
+    assert copies[workdir].startswith("COPY frontend/"), copies
+    assert copies[str(Path(workdir).parent / "shared-schema")].startswith("COPY shared-schema/")
+    runs = [line for line in stage if line.startswith("RUN ")]
+    assert runs == ["RUN npm ci --no-audit --no-fund", "RUN npm run build"], runs
+    copied = [line.split() for line in app if line.startswith(f"COPY --from={name} ")]
+    assert len(copied) == 1, app
+    source, target = copied[0][2:]
+    assert source.rstrip("/") == f"{workdir}/dist"
+    assert _environment_of(app)["VIZMO_FRONTEND"] == target.rstrip("/")

@@ -1,5 +1,6 @@
 """The binary buffers: exact bytes checked with struct, round trips, a reader written here
-from the published layouts alone, decode errors and the roadmap's bytes per edge."""
+from the published layouts alone, decode errors, the roadmap's bytes per edge, and the
+roadmap validity buffer of a roadmap with an invalid node and an edge through an obstacle."""
 
 from __future__ import annotations
 
@@ -8,20 +9,30 @@ import struct
 import numpy as np
 import pytest
 
-from vizmo.demo.scenes import box_mesh
-from vizmo.model import Mesh
+from vizmo.collision import CollisionWorld, check_edges
+from vizmo.demo.scenes import box_mesh, narrow
+from vizmo.model import Mesh, Roadmap
 from vizmo.scene import (
     BUFFER_LAYOUTS,
     BufferLayout,
+    BufferSection,
     decode_mesh,
     decode_path_frames,
     decode_roadmap,
     decode_roadmap_configs,
+    decode_roadmap_intermediates,
+    decode_roadmap_validity,
     decode_with_layout,
     encode_mesh,
     encode_path_frames,
     encode_roadmap,
     encode_roadmap_configs,
+    encode_roadmap_intermediates,
+    encode_roadmap_validity,
+    encode_with_layout,
+    roadmap_buffer,
+    roadmap_validity,
+    roadmap_validity_buffer,
 )
 
 RNG = np.random.default_rng(7)
@@ -40,6 +51,8 @@ def encoded_samples() -> dict[str, tuple[bytes, dict[str, np.ndarray]]]:
     positions, edges, components = sample_roadmap(6, 9)
     configs = RNG.normal(size=(6, 4))
     poses = RNG.normal(size=(3, 2, 7))
+    node_valid, edge_valid = RNG.integers(0, 2, size=6), RNG.integers(0, 2, size=9)
+    points, segments, segment_edges = RNG.normal(size=(4, 3)), edges[:5] + 4, edges[:5, 0]
     return {
         "mesh": (encode_mesh(mesh), {"positions": mesh.vertices, "indices": mesh.faces}),
         "roadmap": (
@@ -48,6 +61,14 @@ def encoded_samples() -> dict[str, tuple[bytes, dict[str, np.ndarray]]]:
         ),
         "roadmap_configs": (encode_roadmap_configs(configs), {"configs": configs}),
         "path_frames": (encode_path_frames(poses), {"poses": poses}),
+        "roadmap_validity": (
+            encode_roadmap_validity(node_valid, edge_valid),
+            {"node_valid": node_valid, "edge_valid": edge_valid},
+        ),
+        "roadmap_intermediates": (
+            encode_roadmap_intermediates(points, segments, segment_edges, nodes=6),
+            {"positions": points, "segments": segments, "edges": segment_edges},
+        ),
     }
 
 
@@ -59,21 +80,29 @@ def read_by_description(layout: BufferLayout, data: bytes) -> dict[str, np.ndarr
     counts = dict(zip(layout.counts, values[1:], strict=True))
     offset = 4 + 4 * len(values)
     out = {}
+    codes = {"float32": "f", "uint32": "I", "uint8": "B"}
     for section in layout.sections:
         shape = [int(s) if s.isdigit() else counts[s] for s in section.shape]
         size = int(np.prod(shape))
-        code = "f" if section.dtype == "float32" else "I"
+        code = codes[section.dtype]
         flat = struct.unpack_from(f"<{size}{code}", data, offset)
         out[section.name] = np.array(flat).reshape(shape)
-        offset += 4 * size
+        offset += struct.calcsize(f"<{size}{code}")
     assert offset == len(data)
     return out
 
 
 def test_layouts_are_consistent() -> None:
-    assert set(BUFFER_LAYOUTS) == {"mesh", "roadmap", "roadmap_configs", "path_frames"}
+    assert set(BUFFER_LAYOUTS) == {
+        "mesh",
+        "roadmap",
+        "roadmap_configs",
+        "path_frames",
+        "roadmap_validity",
+        "roadmap_intermediates",
+    }
     magics = [layout.magic for layout in BUFFER_LAYOUTS.values()]
-    assert sorted(magics) == ["VZMS", "VZPF", "VZRC", "VZRM"]
+    assert sorted(magics) == ["VZMS", "VZPF", "VZRC", "VZRI", "VZRM", "VZRV"]
     for kind, layout in BUFFER_LAYOUTS.items():
         assert layout.kind == kind
         assert layout.version == 1
@@ -109,8 +138,9 @@ def test_layout_description_matches_encoder(kind: str) -> None:
     described = read_by_description(layout, data)
     generic = decode_with_layout(layout, data)
     assert list(described) == list(generic) == [s.name for s in layout.sections]
+    dtypes = {s.name: np.dtype(s.dtype) for s in layout.sections}
     for name, array in arrays.items():
-        dtype = np.float32 if array.dtype.kind == "f" else np.uint32
+        dtype = dtypes[name]
         assert np.array_equal(described[name], array.astype(dtype))
         assert np.array_equal(generic[name], array.astype(dtype))
         assert generic[name].dtype == dtype
@@ -133,6 +163,16 @@ def test_typed_round_trips() -> None:
     )
     data, arrays = samples["path_frames"]
     assert np.array_equal(decode_path_frames(data), arrays["poses"].astype(np.float32))
+    data, arrays = samples["roadmap_validity"]
+    node_valid, edge_valid = decode_roadmap_validity(data)
+    assert node_valid.dtype == edge_valid.dtype == np.bool_
+    assert np.array_equal(node_valid, arrays["node_valid"] == 1)
+    assert np.array_equal(edge_valid, arrays["edge_valid"] == 1)
+    data, arrays = samples["roadmap_intermediates"]
+    points, segments, segment_edges = decode_roadmap_intermediates(data)
+    assert np.array_equal(points, arrays["positions"].astype(np.float32))
+    assert np.array_equal(segments, arrays["segments"])
+    assert np.array_equal(segment_edges, arrays["edges"])
 
 
 def test_empty_buffers_round_trip() -> None:
@@ -142,13 +182,42 @@ def test_empty_buffers_round_trip() -> None:
     assert positions.shape == (0, 3) and edges.shape == (0, 2) and components.shape == (0,)
     assert decode_path_frames(encode_path_frames(np.zeros((0, 4, 7)))).shape == (0, 4, 7)
     assert decode_roadmap_configs(encode_roadmap_configs(np.zeros((3, 0)))).shape == (3, 0)
+    node_valid, edge_valid = decode_roadmap_validity(encode_roadmap_validity([], []))
+    assert node_valid.shape == edge_valid.shape == (0,)
+    empty = encode_roadmap_intermediates(
+        np.zeros((0, 3)), np.zeros((0, 2), np.int64), np.zeros(0, np.int64), nodes=3
+    )
+    assert [a.shape for a in decode_roadmap_intermediates(empty)] == [(0, 3), (0, 2), (0,)]
 
 
-def test_sections_stay_aligned() -> None:
-    data, _ = encoded_samples()["roadmap"]
-    arrays = decode_with_layout(BUFFER_LAYOUTS["roadmap"], data)
+@pytest.mark.parametrize("kind", list(BUFFER_LAYOUTS))
+def test_sections_stay_aligned(kind: str) -> None:
+    data, _ = encoded_samples()[kind]
+    arrays = decode_with_layout(BUFFER_LAYOUTS[kind], data)
     base = np.frombuffer(data, np.uint8).ctypes.data
-    assert all((a.ctypes.data - base) % 4 == 0 for a in arrays.values())
+    assert all((a.ctypes.data - base) % a.itemsize == 0 for a in arrays.values())
+
+
+def test_larger_elements_must_come_first() -> None:
+    small = BufferSection(name="flags", dtype="uint8", shape=["N"])
+    large = BufferSection(name="values", dtype="float32", shape=["N"])
+    fields = {"kind": "k", "magic": "VZKK", "version": 1, "counts": ["N"], "description": "d"}
+    assert BufferLayout(**fields, sections=[large, small]).sections == [large, small]
+    with pytest.raises(ValueError, match=r"values \(float32\) follows smaller elements"):
+        BufferLayout(**fields, sections=[small, large])
+
+
+def test_roadmap_intermediates_bytes_exactly() -> None:
+    data = encode_roadmap_intermediates([[1, 2, 3]], [[0, 2], [2, 1]], [4, 4], nodes=2)
+    expected = b"VZRI" + struct.pack("<3I", 1, 1, 2) + struct.pack("<3f", 1, 2, 3)
+    expected += struct.pack("<4I", 0, 2, 2, 1) + struct.pack("<2I", 4, 4)
+    assert data == expected
+
+
+def test_roadmap_validity_bytes_exactly() -> None:
+    data = encode_roadmap_validity([True, False, True], [False, True])
+    assert data == b"VZRV" + struct.pack("<3I", 1, 3, 2) + bytes([1, 0, 1, 0, 1])
+    assert len(encode_roadmap_validity(np.ones(5), np.ones(7))) == 16 + 5 + 7
 
 
 @pytest.mark.parametrize("kind", list(BUFFER_LAYOUTS))
@@ -182,6 +251,10 @@ def test_typed_decoders_check_the_kind() -> None:
         decode_roadmap_configs(samples["path_frames"][0])
     with pytest.raises(ValueError, match="not a path_frames buffer"):
         decode_path_frames(samples["roadmap_configs"][0])
+    with pytest.raises(ValueError, match="not a roadmap_validity buffer"):
+        decode_roadmap_validity(samples["roadmap"][0])
+    with pytest.raises(ValueError, match="not a roadmap_intermediates buffer"):
+        decode_roadmap_intermediates(samples["roadmap"][0])
 
 
 def test_encode_errors() -> None:
@@ -202,6 +275,15 @@ def test_encode_errors() -> None:
         encode_path_frames(np.zeros((2, 3, 6)))
     with pytest.raises(ValueError, match=r"\(N, D\)"):
         encode_roadmap_configs(np.zeros(5))
+    with pytest.raises(ValueError, match=r"segments must be in \[0, 3\)"):
+        encode_roadmap_intermediates([[0, 0, 0]], [[0, 3]], [0], nodes=2)
+    with pytest.raises(ValueError, match="S = 1"):
+        encode_roadmap_intermediates([[0, 0, 0]], [[0, 2]], [0, 0], nodes=2)
+    layout = BUFFER_LAYOUTS["roadmap_validity"]
+    with pytest.raises(ValueError, match="node_valid must fit in uint8"):
+        encode_with_layout(layout, {"node_valid": [0, 256], "edge_valid": [1]})
+    with pytest.raises(ValueError, match="edge_valid must hold integers"):
+        encode_with_layout(layout, {"node_valid": [1], "edge_valid": [0.5]})
 
 
 def test_roadmap_length_formula() -> None:
@@ -217,3 +299,37 @@ def test_bytes_per_edge_of_a_large_roadmap() -> None:
     per_edge = len(data) / e
     assert per_edge == pytest.approx(9.6, abs=1e-3)
     assert per_edge <= 16
+
+
+NARROW_NODES = np.array(
+    [
+        [0.0, 0.0, 0.0, 0, 0, 0],  # 0: in the slot between the plates
+        [0.0, 2.5, 0.0, 0, 0, 0],  # 1: above the upper plate
+        [0.0, 0.75, 0.0, 0, 0, 0],  # 2: inside the upper plate
+        [6.5, 2.5, 6.5, 0, 0, 0],  # 3: beside the plates
+        [6.5, -2.5, 6.5, 0, 0, 0],  # 4: beside them, below
+    ]
+)
+NARROW_EDGES = np.array([[1, 0], [0, 1], [2, 1], [4, 3], [1, 3]])
+"""Given unsorted, one twice: the buffer's order is the roadmap buffer's, (0 1) (1 2) (1 3)
+(3 4). (0 1) crosses the upper plate, (1 2) ends inside it, (1 3) and (3 4) pass beside."""
+
+
+def test_roadmap_validity_marks_a_node_in_an_obstacle_and_an_edge_through_one() -> None:
+    environment = narrow().environment
+    world = CollisionWorld(environment)
+    roadmap = Roadmap.from_arrays(np.arange(5), NARROW_NODES, NARROW_EDGES)
+    nodes, edges = roadmap_validity(world, roadmap)
+    assert nodes.tolist() == [True, True, False, True, True]
+    _positions, pairs, _components = decode_roadmap(roadmap_buffer(environment, roadmap))
+    assert pairs.tolist() == [[0, 1], [1, 2], [1, 3], [3, 4]]
+    assert edges.tolist() == [False, False, True, True]
+    direct = check_edges(
+        world, {0: NARROW_NODES[pairs[:, 0]]}, {0: NARROW_NODES[pairs[:, 1]]}
+    ).valid
+    assert direct.tolist() == edges.tolist(), "the local planner agrees edge by edge"
+    data = roadmap_validity_buffer(world, roadmap)
+    decoded = decode_roadmap_validity(data)
+    assert decoded[0].tolist() == nodes.tolist() and decoded[1].tolist() == edges.tolist()
+    empty = Roadmap.from_arrays(np.zeros(0, int), np.zeros((0, 6)), np.zeros((0, 2), int))
+    assert [a.shape for a in roadmap_validity(world, empty)] == [(0,), (0,)]

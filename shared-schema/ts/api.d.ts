@@ -247,6 +247,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/buffers/edge-frames": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The robot's motion along a roadmap edge by the local planner, through its intermediate configurations (VZPF, at most 2000 frames); other robots stand as in the scene */
+        get: operations["edge_frames_buffer_api_v1_workspaces__workspace_id__buffers_edge_frames_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/buffers/mesh": {
         parameters: {
             query?: never;
@@ -307,6 +324,40 @@ export interface paths {
         };
         /** A roadmap's node configurations (VZRC) */
         get: operations["roadmap_configs_buffer_api_v1_workspaces__workspace_id__buffers_roadmap_configs_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/buffers/roadmap-intermediates": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A roadmap's edges as polylines through their intermediate configurations (VZRI) */
+        get: operations["roadmap_intermediates_of_api_v1_workspaces__workspace_id__buffers_roadmap_intermediates_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/buffers/roadmap-validity": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Validity of a roadmap's nodes and edges by the local planner (VZRV) */
+        get: operations["roadmap_validity_of_api_v1_workspaces__workspace_id__buffers_roadmap_validity_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -609,6 +660,57 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/scene/path-validity": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Validity of each path frame, with the scene bodies in collision; robots the path does not move stand as in the scene */
+        get: operations["path_validity_of_api_v1_workspaces__workspace_id__scene_path_validity_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/scene/roadmap-edge": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** One roadmap edge by its row in the roadmap buffer: its nodes, weight, intermediates and how the file lists it */
+        get: operations["roadmap_edge_api_v1_workspaces__workspace_id__scene_roadmap_edge_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/scene/roadmap-node": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** One roadmap node by its row: its id, configuration, component and neighbors */
+        get: operations["roadmap_node_api_v1_workspaces__workspace_id__scene_roadmap_node_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
@@ -801,7 +903,7 @@ export interface components {
              * @description Element type (little-endian).
              * @enum {string}
              */
-            dtype: "float32" | "uint32";
+            dtype: "float32" | "uint32" | "uint8";
             /**
              * Name
              * @description What the array holds.
@@ -1385,6 +1487,32 @@ export interface components {
             old_password: string;
         };
         /**
+         * PathValidity
+         * @description The validity of each frame of a path.
+         */
+        PathValidity: {
+            /**
+             * Colliding
+             * @description Per frame: sorted indices in the scene document's bodies of the bodies in collision, the robots' and those they touch (every body of a robot that leaves the boundary); empty when the frame is valid.
+             */
+            colliding: number[][];
+            /**
+             * Frames
+             * @description Frame count of the path.
+             */
+            frames: number;
+            /**
+             * Invalid
+             * @description How many frames are invalid.
+             */
+            invalid: number;
+            /**
+             * Valid
+             * @description Per frame: whether the configurations are valid.
+             */
+            valid: boolean[];
+        };
+        /**
          * PingMessage
          * @description Client -> server: keep-alive; answered with ``pong``.
          */
@@ -1551,6 +1679,98 @@ export interface components {
             revision: number;
         };
         /**
+         * RoadmapEdgeInfo
+         * @description One connected pair of roadmap nodes (an edge row of the roadmap buffer).
+         */
+        RoadmapEdgeInfo: {
+            /**
+             * Directions
+             * @description 1 if the file lists it one way, 2 if both ways.
+             */
+            directions: number;
+            /**
+             * From Id
+             * @description The vertex id of its first end.
+             */
+            from_id: number;
+            /**
+             * From Row
+             * @description The node row of its first (lower) end.
+             */
+            from_row: number;
+            /**
+             * Intermediates
+             * @description How many intermediate configurations it has.
+             */
+            intermediates: number;
+            /**
+             * Planner Id
+             * @description Its local planner index (legacy maps).
+             */
+            planner_id: number | null;
+            /**
+             * Row
+             * @description Its row in the roadmap buffer's edges.
+             */
+            row: number;
+            /**
+             * To Id
+             * @description The vertex id of its second end.
+             */
+            to_id: number;
+            /**
+             * To Row
+             * @description The node row of its second end.
+             */
+            to_row: number;
+            /**
+             * Weight
+             * @description Its weight in the file (listed both ways: the listing from the lower row); null when not a finite number.
+             */
+            weight: number | null;
+        };
+        /**
+         * RoadmapNodeInfo
+         * @description One roadmap node.
+         */
+        RoadmapNodeInfo: {
+            /**
+             * Component
+             * @description Its connected component, numbered by decreasing size (0 = largest) as in the roadmap buffer.
+             */
+            component: number;
+            /**
+             * Configuration
+             * @description Radians, the robot's DOF order.
+             */
+            configuration: number[];
+            /**
+             * Degree
+             * @description How many connected pairs it is in (a self-loop once).
+             */
+            degree: number;
+            /**
+             * Id
+             * @description Its vertex id in the file.
+             */
+            id: number;
+            /**
+             * Neighbors
+             * @description Sorted rows of the nodes it shares a pair with (itself for a self-loop); the first 1000 when there are more.
+             */
+            neighbors: number[];
+            /**
+             * Neighbors Truncated
+             * @description Whether neighbors lists only the first.
+             */
+            neighbors_truncated: boolean;
+            /**
+             * Row
+             * @description Its row in the roadmap (and its buffers).
+             */
+            row: number;
+        };
+        /**
          * Role
          * @description A member's role in a workspace; each includes the rights of the ones below it.
          * @enum {string}
@@ -1660,6 +1880,13 @@ export interface components {
             roadmap?: string | null;
             /** Roadmap Configs */
             roadmap_configs?: string | null;
+            /**
+             * Roadmap Intermediates
+             * @description null when the roadmap has no intermediate configurations
+             */
+            roadmap_intermediates?: string | null;
+            /** Roadmap Validity */
+            roadmap_validity?: string | null;
         };
         /**
          * SceneDocument
@@ -2603,6 +2830,51 @@ export interface operations {
             };
         };
     };
+    edge_frames_buffer_api_v1_workspaces__workspace_id__buffers_edge_frames_get: {
+        parameters: {
+            query: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                /** @description the row of the node or edge (see the roadmap buffer) */
+                row: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
+                };
+            };
+            /** @description unchanged */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     mesh_buffer_api_v1_workspaces__workspace_id__buffers_mesh_get: {
         parameters: {
             query: {
@@ -2734,6 +3006,92 @@ export interface operations {
         };
     };
     roadmap_configs_buffer_api_v1_workspaces__workspace_id__buffers_roadmap_configs_get: {
+        parameters: {
+            query?: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
+                };
+            };
+            /** @description unchanged */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    roadmap_intermediates_of_api_v1_workspaces__workspace_id__buffers_roadmap_intermediates_get: {
+        parameters: {
+            query?: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
+                };
+            };
+            /** @description unchanged */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    roadmap_validity_of_api_v1_workspaces__workspace_id__buffers_roadmap_validity_get: {
         parameters: {
             query?: {
                 env?: string | null;
@@ -3515,6 +3873,118 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SceneResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    path_validity_of_api_v1_workspaces__workspace_id__scene_path_validity_get: {
+        parameters: {
+            query?: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PathValidity"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    roadmap_edge_api_v1_workspaces__workspace_id__scene_roadmap_edge_get: {
+        parameters: {
+            query: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                /** @description the row of the node or edge (see the roadmap buffer) */
+                row: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoadmapEdgeInfo"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    roadmap_node_api_v1_workspaces__workspace_id__scene_roadmap_node_get: {
+        parameters: {
+            query: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                /** @description the row of the node or edge (see the roadmap buffer) */
+                row: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoadmapNodeInfo"];
                 };
             };
             /** @description Validation Error */

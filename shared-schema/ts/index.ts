@@ -72,6 +72,13 @@ export type SceneQuery = Schemas["SceneQuery"];
 export type SceneRoadmap = Schemas["SceneRoadmap"];
 export type ScenePath = Schemas["ScenePath"];
 
+// Validity of what the scene shows (backend/src/vizmo/scene/validity.py)
+export type PathValidity = Schemas["PathValidity"];
+
+// A roadmap node or edge the viewer picks (backend/src/vizmo/scene/roadmap_items.py)
+export type RoadmapNodeInfo = Schemas["RoadmapNodeInfo"];
+export type RoadmapEdgeInfo = Schemas["RoadmapEdgeInfo"];
+
 // Binary buffer layouts (backend/src/vizmo/scene/layouts.py; the data is ../buffers.json)
 export type BufferLayout = Schemas["BufferLayout"];
 export type BufferSection = Schemas["BufferSection"];

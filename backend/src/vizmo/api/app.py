@@ -1,6 +1,6 @@
 """The FastAPI app: routes under ``/api/v1`` (OpenAPI at ``/api/v1/openapi.json``, docs at
-``/api/v1/docs``), the workspace WebSocket, and what happens on start: migrate the
-database, create the admin on first start, seed the demo workspaces."""
+``/api/v1/docs``), the workspace WebSocket, the web app's pages, and what happens on start:
+migrate the database, create the admin on first start, seed the demo workspaces."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from vizmo.store import accounts
 from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
 
-from . import problems, ws
+from . import problems, spa, ws
 from .limits import BodyLimit
 from .openapi import openapi_of
 from .routes import (
@@ -93,5 +93,6 @@ def create_app(settings: Settings) -> FastAPI:
     for module in (health, auth, users, workspaces, files, events, scene, compute, planners, jobs):
         app.include_router(module.router, prefix=API)
     app.include_router(ws.router)
+    app.router.routes.extend(spa.routes(settings.frontend))
     app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)
     return app

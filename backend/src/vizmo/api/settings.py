@@ -7,9 +7,13 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import vizmo
 from vizmo.store.database import sqlite_url
 
 MIB = 1024 * 1024
+SOURCE_FRONTEND = Path(vizmo.__file__).resolve().parents[3] / "frontend" / "dist"
+"""The built web app of a source checkout (the package is ``backend/src/vizmo``, installed
+editable); elsewhere ``VIZMO_FRONTEND`` names it."""
 _JOB_VARIABLES: list[tuple[str, str, type[int] | type[float]]] = [
     ("VIZMO_JOB_WORKERS", "job_workers", int),
     ("VIZMO_JOB_GRACE", "job_grace", float),
@@ -31,6 +35,8 @@ class Settings:
     """Mark cookies Secure: set it when the app is served over HTTPS."""
     seed_demos: bool = True
     """Create the demo workspaces on first start."""
+    frontend: Path = SOURCE_FRONTEND
+    """The built web app (vite's ``dist``: index.html, render.html, assets/)."""
     jobs: str = "local"
     """Where planner jobs run: ``local`` (processes of this server) or ``celery``."""
     redis_url: str = ""
@@ -61,6 +67,8 @@ class Settings:
             values["max_upload"] = int(env["VIZMO_MAX_UPLOAD"])
         values["jobs"] = env.get("VIZMO_JOBS", "local").strip().lower() or "local"
         values["redis_url"] = env.get("VIZMO_REDIS_URL", "")
+        if env.get("VIZMO_FRONTEND", "").strip():
+            values["frontend"] = Path(env["VIZMO_FRONTEND"])
         for name, key, kind in _JOB_VARIABLES:
             if env.get(name, "").strip():
                 values[key] = kind(env[name])

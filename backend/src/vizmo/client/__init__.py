@@ -13,6 +13,7 @@ from vizmo.jobs.records import (
 )
 from vizmo.planning.benchmark import BenchmarkRequest, PlannerSummary
 from vizmo.planning.request import PlanRequest
+from vizmo.scene import PathValidity, RoadmapEdgeInfo, RoadmapNodeInfo
 from vizmo.store.tables import JobState
 
 from .client import VizmoClient
@@ -36,8 +37,11 @@ __all__ = [
     "JobState",
     "JobTimeoutError",
     "Me",
+    "PathValidity",
     "PlanRequest",
     "PlannerSummary",
+    "RoadmapEdgeInfo",
+    "RoadmapNodeInfo",
     "StaleRevision",
     "TokenCreated",
     "UserOut",

@@ -14,6 +14,8 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any, Self, TypeVar
 
 import httpx2
+import numpy as np
+import numpy.typing as npt
 from pydantic import BaseModel
 
 from vizmo.api.schemas import (
@@ -28,6 +30,14 @@ from vizmo.api.schemas import (
 )
 from vizmo.jobs.records import BenchmarkCreate, JobCreate, JobOut
 from vizmo.planning.request import PlanRequest
+from vizmo.scene import (
+    PathValidity,
+    RoadmapEdgeInfo,
+    RoadmapNodeInfo,
+    decode_path_frames,
+    decode_roadmap_intermediates,
+    decode_roadmap_validity,
+)
 
 from . import routes
 from .errors import JobTimeoutError, error_of
@@ -278,6 +288,79 @@ class VizmoClient:
     def history(self, workspace: str, path: str) -> list[FileOut]:
         """Every revision of a file, newest first (a deleting one included)."""
         return self._call(routes.HISTORY, workspace_id=workspace, path=path)
+
+    # -- what the scene shows (buffers come decoded: see vizmo.scene.layouts)
+
+    @calls(routes.PATH_VALIDITY)
+    def path_validity(
+        self,
+        workspace: str,
+        env: str,
+        path: str,
+        *,
+        map: str | None = None,
+        query: str | None = None,
+    ) -> PathValidity:
+        """The validity of each frame of a path, with the bodies in collision; robots it
+        does not move stand as in the scene of these files."""
+        params = {"env": env, "path": path, "map": map, "query": query}
+        return self._call(routes.PATH_VALIDITY, params=params, workspace_id=workspace)
+
+    @calls(routes.ROADMAP_VALIDITY)
+    def roadmap_validity(
+        self, workspace: str, env: str, map: str
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """(N,) validity of each roadmap node and (E,) of each edge by the local planner (the
+        edges in the roadmap buffer's order)."""
+        params = {"env": env, "map": map}
+        data = self._send(routes.ROADMAP_VALIDITY, params=params, workspace_id=workspace)
+        return decode_roadmap_validity(data.content)
+
+    @calls(routes.ROADMAP_NODE)
+    def roadmap_node(self, workspace: str, env: str, map: str, row: int) -> RoadmapNodeInfo:
+        """The roadmap node of row ``row``: id, configuration, component, neighbors."""
+        params = {"env": env, "map": map, "row": row}
+        return self._call(routes.ROADMAP_NODE, params=params, workspace_id=workspace)
+
+    @calls(routes.ROADMAP_EDGE)
+    def roadmap_edge(self, workspace: str, env: str, map: str, row: int) -> RoadmapEdgeInfo:
+        """The roadmap edge of row ``row`` of the roadmap buffer's edges (each connected pair
+        once): its nodes, weight, intermediates and how the file lists it."""
+        params = {"env": env, "map": map, "row": row}
+        return self._call(routes.ROADMAP_EDGE, params=params, workspace_id=workspace)
+
+    @calls(routes.ROADMAP_INTERMEDIATES)
+    def roadmap_intermediates(
+        self, workspace: str, env: str, map: str
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
+        """The edges as polylines through their intermediate configurations: (K, 3) points,
+        (S, 2) segments into the N node positions followed by the points, (S,) edge rows."""
+        params = {"env": env, "map": map}
+        data = self._send(routes.ROADMAP_INTERMEDIATES, params=params, workspace_id=workspace)
+        return decode_roadmap_intermediates(data.content)
+
+    @calls(routes.EDGE_FRAMES)
+    def edge_frames(
+        self,
+        workspace: str,
+        env: str,
+        map: str,
+        row: int,
+        *,
+        path: str | None = None,
+        query: str | None = None,
+    ) -> npt.NDArray[np.float32]:
+        """(T, B, 7) poses of every scene body as the robot moves along edge ``row`` by the
+        local planner; other robots stand as in the scene of these files."""
+        params: dict[str, str | int | None] = {
+            "env": env,
+            "map": map,
+            "row": row,
+            "path": path,
+            "query": query,
+        }
+        data = self._send(routes.EDGE_FRAMES, params=params, workspace_id=workspace)
+        return decode_path_frames(data.content)
 
     # -- planner jobs
 

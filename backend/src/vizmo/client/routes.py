@@ -23,6 +23,7 @@ from vizmo.api.schemas import (
     WorkspaceOut,
 )
 from vizmo.jobs.records import BenchmarkCreate, JobCreate, JobOut
+from vizmo.scene import PathValidity, RoadmapEdgeInfo, RoadmapNodeInfo
 
 if TYPE_CHECKING:
     from vizmo.api.routes.planners import Catalog
@@ -115,6 +116,35 @@ SAVE: Route[FileOut] = Route(
 )
 HISTORY: Route[list[FileOut]] = Route(
     "GET", "/workspaces/{workspace_id}/history/{path}", TypeAdapter(list[FileOut])
+)
+
+SCENE = "/workspaces/{workspace_id}/scene"
+BUFFERS = "/workspaces/{workspace_id}/buffers"
+BINARY = "application/octet-stream"
+PATH_VALIDITY: Route[PathValidity] = Route(
+    "GET",
+    f"{SCENE}/path-validity",
+    TypeAdapter(PathValidity),
+    query=("env", "path", "map", "query"),
+)
+ROADMAP_NODE: Route[RoadmapNodeInfo] = Route(
+    "GET", f"{SCENE}/roadmap-node", TypeAdapter(RoadmapNodeInfo), query=("env", "map", "row")
+)
+ROADMAP_EDGE: Route[RoadmapEdgeInfo] = Route(
+    "GET", f"{SCENE}/roadmap-edge", TypeAdapter(RoadmapEdgeInfo), query=("env", "map", "row")
+)
+ROADMAP_VALIDITY: Route[None] = Route(
+    "GET", f"{BUFFERS}/roadmap-validity", None, media=BINARY, query=("env", "map")
+)
+ROADMAP_INTERMEDIATES: Route[None] = Route(
+    "GET", f"{BUFFERS}/roadmap-intermediates", None, media=BINARY, query=("env", "map")
+)
+EDGE_FRAMES: Route[None] = Route(
+    "GET",
+    f"{BUFFERS}/edge-frames",
+    None,
+    media=BINARY,
+    query=("env", "map", "row", "path", "query"),
 )
 
 

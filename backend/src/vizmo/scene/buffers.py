@@ -8,22 +8,29 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from vizmo.model.geometry import Mesh
-from vizmo.scene.layouts import BUFFER_LAYOUTS, BufferLayout
+from vizmo.scene.layouts import BUFFER_LAYOUTS, ITEMSIZE, BufferLayout
 
 Buffer = bytes | bytearray | memoryview
 
-_DTYPES = {"float32": np.dtype("<f4"), "uint32": np.dtype("<u4")}
+_DTYPES: dict[str, np.dtype[Any]] = {
+    "float32": np.dtype("<f4"),
+    "uint32": np.dtype("<u4"),
+    "uint8": np.dtype("u1"),
+}
 _UINT32_MAX = 2**32 - 1
 
 MESH = BUFFER_LAYOUTS["mesh"]
 ROADMAP = BUFFER_LAYOUTS["roadmap"]
 ROADMAP_CONFIGS = BUFFER_LAYOUTS["roadmap_configs"]
 PATH_FRAMES = BUFFER_LAYOUTS["path_frames"]
+ROADMAP_VALIDITY = BUFFER_LAYOUTS["roadmap_validity"]
+ROADMAP_INTERMEDIATES = BUFFER_LAYOUTS["roadmap_intermediates"]
 
 
 def _shape_text(shape: list[str]) -> str:
@@ -50,12 +57,13 @@ def encode_with_layout(layout: BufferLayout, arrays: Mapping[str, npt.ArrayLike]
                     f"{layout.kind} {section.name} must be {expected} with {symbol} = {bound}, "
                     f"got {array.shape}"
                 )
-        if section.dtype == "uint32":
-            if array.size and array.dtype.kind not in "iub":
+        dtype = _DTYPES[section.dtype]
+        if dtype.kind == "u" and array.size:
+            if array.dtype.kind not in "iub":
                 raise ValueError(f"{layout.kind} {section.name} must hold integers")
-            if array.size and (array.min() < 0 or array.max() > _UINT32_MAX):
-                raise ValueError(f"{layout.kind} {section.name} must fit in uint32")
-        parts.append(np.ascontiguousarray(array, dtype=_DTYPES[section.dtype]).tobytes())
+            if array.min() < 0 or array.max() > np.iinfo(dtype).max:
+                raise ValueError(f"{layout.kind} {section.name} must fit in {section.dtype}")
+        parts.append(np.ascontiguousarray(array, dtype=dtype).tobytes())
     too_big = [name for name in layout.counts if counts[name] > _UINT32_MAX]
     if too_big:
         raise ValueError(f"{layout.kind} counts {too_big} do not fit in uint32")
@@ -86,7 +94,11 @@ def decode_with_layout(layout: BufferLayout, data: Buffer) -> dict[str, np.ndarr
         tuple(int(s) if s.isdigit() else counts[s] for s in section.shape)
         for section in layout.sections
     ]
-    expected = layout.header_size + sum(4 * math.prod(shape) for shape in shapes)
+    sizes = [
+        ITEMSIZE[section.dtype] * math.prod(shape)
+        for section, shape in zip(layout.sections, shapes, strict=True)
+    ]
+    expected = layout.header_size + sum(sizes)
     if size != expected:
         problem = "truncated" if size < expected else "has trailing bytes"
         raise ValueError(
@@ -94,11 +106,10 @@ def decode_with_layout(layout: BufferLayout, data: Buffer) -> dict[str, np.ndarr
         )
     out: dict[str, np.ndarray] = {}
     offset = layout.header_size
-    for section, shape in zip(layout.sections, shapes, strict=True):
-        count = math.prod(shape)
-        array = np.frombuffer(raw, _DTYPES[section.dtype], count=count, offset=offset)
+    for section, shape, nbytes in zip(layout.sections, shapes, sizes, strict=True):
+        array = np.frombuffer(raw, _DTYPES[section.dtype], count=math.prod(shape), offset=offset)
         out[section.name] = array.reshape(shape)
-        offset += 4 * count
+        offset += nbytes
     return out
 
 
@@ -155,3 +166,38 @@ def encode_path_frames(poses: npt.ArrayLike) -> bytes:
 def decode_path_frames(data: Buffer) -> npt.NDArray[np.float32]:
     """(T, B, 7) poses."""
     return decode_with_layout(PATH_FRAMES, data)["poses"]
+
+
+def encode_roadmap_validity(node_valid: npt.ArrayLike, edge_valid: npt.ArrayLike) -> bytes:
+    """(N,) node and (E,) edge validity (booleans) as 1 (valid) and 0."""
+    return encode_with_layout(
+        ROADMAP_VALIDITY,
+        {"node_valid": np.asarray(node_valid, bool), "edge_valid": np.asarray(edge_valid, bool)},
+    )
+
+
+def decode_roadmap_validity(data: Buffer) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """(node_valid (N,), edge_valid (E,)) as booleans: a byte other than 0 counts as valid."""
+    sections = decode_with_layout(ROADMAP_VALIDITY, data)
+    return sections["node_valid"] != 0, sections["edge_valid"] != 0
+
+
+def encode_roadmap_intermediates(
+    positions: npt.ArrayLike, segments: npt.ArrayLike, edges: npt.ArrayLike, *, nodes: int
+) -> bytes:
+    """(K, 3) intermediate positions, (S, 2) segments as rows of the ``nodes`` roadmap node
+    positions followed by these K, and the (S,) edge row of each segment."""
+    points = np.asarray(positions)
+    pairs = np.asarray(segments)
+    _check_rows("roadmap_intermediates", "segments", pairs, nodes + len(points))
+    return encode_with_layout(
+        ROADMAP_INTERMEDIATES, {"positions": points, "segments": pairs, "edges": edges}
+    )
+
+
+def decode_roadmap_intermediates(
+    data: Buffer,
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
+    """(positions (K, 3), segments (S, 2), edges (S,))."""
+    sections = decode_with_layout(ROADMAP_INTERMEDIATES, data)
+    return sections["positions"], sections["segments"], sections["edges"]

@@ -154,6 +154,21 @@ def current_configurations(
     return out
 
 
+def multibody_names(environment: Environment) -> list[str]:
+    """The collision-world name of each multibody, in environment order: ``robot/{k}`` (k
+    among the robots) or ``obstacle/{k}`` (k among the obstacles)."""
+    robots = obstacles = 0
+    names = []
+    for multibody in environment.multibodies:
+        if multibody.is_robot:
+            names.append(f"robot/{robots}")
+            robots += 1
+        else:
+            names.append(f"obstacle/{obstacles}")
+            obstacles += 1
+    return names
+
+
 def _bound(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
@@ -275,8 +290,7 @@ def scene_document(
         environment, queries=queries, roadmap=roadmap, path=path
     )
     robot_of = {row: k for k, row in enumerate(environment.robot_indices)}
-    obstacle_rows = [i for i in range(len(environment.multibodies)) if i not in robot_of]
-    obstacle_of = {row: k for k, row in enumerate(obstacle_rows)}
+    names = multibody_names(environment)
     bodies: list[SceneBody] = []
     multibodies: list[SceneMultiBody] = []
     placed: list[np.ndarray] = []
@@ -284,12 +298,10 @@ def scene_document(
         tree = KinematicTree(multibody)
         robot = robot_of.get(index)
         if robot is None:
-            name = f"obstacle/{obstacle_of[index]}"
             transforms = tree.rest_transforms()
             dofs: list[SceneDof] = []
             configuration = None
         else:
-            name = f"robot/{robot}"
             transforms = tree.transforms(configurations[robot])
             layout = dof_layout(multibody, environment.boundary)
             dofs = [_scene_dof(d) for d in layout.dofs]
@@ -302,7 +314,7 @@ def scene_document(
         first = len(bodies)
         bodies += [
             SceneBody(
-                name=body_name(name, multibody, b),
+                name=body_name(names[index], multibody, b),
                 multibody=index,
                 body=b,
                 mesh=body.mesh,

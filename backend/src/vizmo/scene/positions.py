@@ -90,10 +90,31 @@ def matrix_poses(matrices: npt.ArrayLike) -> FloatArray:
     return out
 
 
-def _held(configs: np.ndarray, frames: int) -> np.ndarray:
-    """``configs`` padded to ``frames`` rows with its last row: a robot whose sequence ends
-    early stays where it stopped."""
-    missing = frames - len(configs)
+def check_path_robots(environment: Environment, path: Path) -> None:
+    """A ValueError unless every robot the path moves exists."""
+    count = len(environment.robots)
+    unknown = sorted(set(path.configs) - set(range(count)))
+    if unknown:
+        raise ValueError(f"the path moves robots {unknown}, the environment has {count}")
+
+
+def robot_frames(
+    environment: Environment,
+    path: Path,
+    robot: int,
+    *,
+    rest: Mapping[int, npt.ArrayLike] | None = None,
+) -> FloatArray:
+    """(T, D) configurations of robot ``robot`` at each frame of a path of configurations;
+    when its sequence ends early it stays where it stopped. (1, D) for a robot the path does
+    not move: it stands at ``rest[robot]`` (default: :func:`rest_configuration`)."""
+    configs = path.configs.get(robot)
+    if configs is None or len(configs) == 0:
+        fallback = (rest or {}).get(robot)
+        if fallback is None:
+            fallback = robot_rest_configuration(environment, robot)
+        return np.asarray(fallback, np.float64).reshape(1, -1)
+    missing = path.frame_count - len(configs)
     if not missing:
         return configs
     return np.concatenate([configs, np.repeat(configs[-1:], missing, axis=0)])
@@ -118,13 +139,10 @@ def path_poses(
     """(T, B, 7) geometry poses (see :func:`matrix_poses`) of every body of every multibody,
     in environment order, at each path frame. Robots the path does not move stand at
     ``rest[robot]`` (default: :func:`rest_configuration`), obstacles at their rest pose."""
-    robot_rows = environment.robot_indices
-    unknown = sorted(set(path.configs) - set(range(len(robot_rows))))
-    if unknown:
-        raise ValueError(f"the path moves robots {unknown}, the environment has {len(robot_rows)}")
+    check_path_robots(environment, path)
     frames = path.frame_count
     links = _link_transforms(environment, path)
-    robot_of = {row: k for k, row in enumerate(robot_rows)}
+    robot_of = {row: k for k, row in enumerate(environment.robot_indices)}
     out = np.empty((frames, environment.body_count, 7))
     start = link = 0
     for index, multibody in enumerate(environment.multibodies):
@@ -134,13 +152,8 @@ def path_poses(
         if robot is not None and links is not None:
             transforms = links[:, link : link + count]
             link += count
-        elif robot is not None and len(path.configs.get(robot, ())):
-            transforms = tree.transforms(_held(path.configs[robot], frames))
         elif robot is not None:
-            fallback = (rest or {}).get(robot)
-            if fallback is None:
-                fallback = robot_rest_configuration(environment, robot)
-            transforms = tree.transforms(fallback)
+            transforms = tree.transforms(robot_frames(environment, path, robot, rest=rest))
         else:
             transforms = tree.rest_transforms()
         offsets = recentring_offsets(multibody, environment.meshes)

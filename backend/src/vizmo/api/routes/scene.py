@@ -1,7 +1,10 @@
 """The scene of a workspace: the resolved document of an environment with a roadmap, a path
 and queries (JSON), and the binary buffers it points to: each mesh's geometry, the roadmap
-(node positions, edge pairs, component ids), its configurations, and the path's per-frame
-body poses. Layouts: ``vizmo.scene.layouts`` (and ``shared-schema/buffers.json``).
+(node positions, edge pairs, component ids), its configurations, the validity of its nodes
+and edges, its edges' polylines through their intermediate configurations, and the path's
+per-frame body poses; the validity of each path frame (JSON); and for one roadmap node or
+edge the viewer picks, what it is (JSON) and, for an edge, the robot's motion along it.
+Layouts: ``vizmo.scene.layouts`` (and ``shared-schema/buffers.json``).
 
 Buffers are answered with an ETag derived from the workspace's files, so a client
 revalidates them with ``If-None-Match`` and gets 304 while nothing changed."""
@@ -11,7 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal, TypeVar
 from urllib.parse import urlencode
 
 from fastapi import APIRouter, Depends, Query, Request, Response
@@ -26,11 +29,23 @@ from vizmo.formats.registry import FileKind, kind_of
 from vizmo.model import Path as RobotPath
 from vizmo.model import QuerySet, Roadmap
 from vizmo.scene import (
+    MAX_FRAMES,
+    PathValidity,
+    RoadmapEdgeInfo,
+    RoadmapIndex,
+    RoadmapNodeInfo,
+    check_row,
     current_configurations,
+    edge_info,
+    edge_motion,
     encode_mesh,
     encode_roadmap_configs,
+    node_info,
     path_buffer,
+    path_validity,
     roadmap_buffer,
+    roadmap_intermediates_buffer,
+    roadmap_validity_buffer,
     scene_document,
 )
 from vizmo.scene.document import SceneDocument
@@ -41,6 +56,7 @@ BINARY: dict[int | str, dict[str, Any]] = {
     200: {"content": {"application/octet-stream": {}}},
     304: {"description": "unchanged"},
 }
+T = TypeVar("T")
 
 
 class SceneFiles(BaseModel):
@@ -68,6 +84,10 @@ class SceneBuffers(BaseModel):
     meshes: dict[str, str] = Field(description="mesh key -> URL of its mesh buffer")
     roadmap: str | None = None
     roadmap_configs: str | None = None
+    roadmap_validity: str | None = None
+    roadmap_intermediates: str | None = Field(
+        default=None, description="null when the roadmap has no intermediate configurations"
+    )
     path: str | None = None
 
 
@@ -99,9 +119,17 @@ class _Scene:
         name = self.files.query
         return None if name is None else loaded.queries(self.services, self.found, self.env, name)
 
-    def cached(self, kind: str, build: Callable[[], bytes]) -> bytes:
-        key = ("buffer", kind, self.found.fingerprint, *self.files.model_dump().values())
+    def cached(self, kind: str, build: Callable[[], T]) -> T:
+        """What ``build`` makes of these files (a buffer's bytes, say), made once per
+        revision of the workspace."""
+        key = ("scene", kind, self.found.fingerprint, *self.files.model_dump().values())
         return loaded.cached(self.services, key, build)
+
+    def roadmap_index(self, roadmap: Roadmap) -> RoadmapIndex:
+        """The index of the roadmap, made once per revision and shared by the scenes that
+        show the same map."""
+        key = ("roadmap-index", self.found.fingerprint, self.env.path, self.files.map)
+        return loaded.cached(self.services, key, lambda: RoadmapIndex.of(roadmap))
 
 
 def _saved_selection(found: loaded.Checkout) -> SceneFiles:
@@ -156,12 +184,18 @@ def _load(services: Services, workspace_id: str, opened: Opened) -> _Scene:
 def get_scene(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> SceneResponse:
     scene = _load(services, access.workspace.id, opened)
     roadmap, robot_path, queries = scene.roadmap(), scene.path(), scene.queries()
-    try:
-        document = scene_document(
-            scene.env.environment, queries=queries, roadmap=roadmap, path=robot_path
-        )
-    except (ValueError, KeyError) as error:
-        raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
+
+    def build() -> SceneDocument:
+        try:
+            return scene_document(
+                scene.env.environment, queries=queries, roadmap=roadmap, path=robot_path
+            )
+        except (ValueError, KeyError) as error:
+            raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
+
+    # A million-edge roadmap takes a second to summarize (components, path nodes): once per
+    # revision of the files.
+    document = scene.cached("document", build)
     ws, files = access.workspace.id, scene.files
     buffers = SceneBuffers(
         meshes={m.key: _buffer_url(ws, "mesh", files, "env", key=m.key) for m in document.meshes},
@@ -169,6 +203,12 @@ def get_scene(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> Sc
         roadmap_configs=None
         if roadmap is None
         else _buffer_url(ws, "roadmap-configs", files, "env", "map"),
+        roadmap_validity=None
+        if roadmap is None
+        else _buffer_url(ws, "roadmap-validity", files, "env", "map"),
+        roadmap_intermediates=None
+        if roadmap is None or len(roadmap.intermediates) == 0
+        else _buffer_url(ws, "roadmap-intermediates", files, "env", "map"),
         path=None
         if robot_path is None
         else _buffer_url(ws, "path", files, "env", "map", "path", "query"),
@@ -186,12 +226,30 @@ def _required(opened: Opened, *names: str) -> None:
         )
 
 
-def _roadmap_scene(services: Services, workspace_id: str, opened: Opened) -> tuple[_Scene, Roadmap]:
+def _roadmap_scene(
+    services: Services, workspace_id: str, opened: Opened, *, others: bool = False
+) -> tuple[_Scene, Roadmap]:
+    """The scene of ``?env=&map=`` (with ``others``, also of the query and path named)."""
     _required(opened, "env", "map")
-    scene = _load(services, workspace_id, Opened(env=opened.env, map=opened.map))
+    chosen = opened if others else Opened(env=opened.env, map=opened.map)
+    scene = _load(services, workspace_id, chosen)
     roadmap = scene.roadmap()
     assert roadmap is not None
     return scene, roadmap
+
+
+def _unfit(error: ValueError) -> ApiError:
+    return ApiError(422, "invalid", f"the roadmap does not fit the environment: {error}")
+
+
+def _picked(roadmap: Roadmap, index: RoadmapIndex, what: Literal["node", "edge"], row: int) -> None:
+    try:
+        check_row(roadmap, index, what, row)
+    except ValueError as error:
+        raise ApiError(422, "invalid", str(error)) from None
+
+
+Row = Annotated[int, Query(description="the row of the node or edge (see the roadmap buffer)")]
 
 
 @router.get(
@@ -236,6 +294,80 @@ def roadmap_configs_buffer(
 
 
 @router.get(
+    "/buffers/roadmap-validity",
+    summary="Validity of a roadmap's nodes and edges by the local planner (VZRV)",
+    response_class=Response,
+    responses=BINARY,
+)
+def roadmap_validity_of(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
+) -> Response:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    env = scene.env
+
+    def build() -> bytes:
+        try:
+            with env.lock:
+                return roadmap_validity_buffer(env.world, roadmap)
+        except ValueError as error:
+            raise _unfit(error) from None
+
+    return _binary(request, scene, "roadmap-validity", build)
+
+
+@router.get(
+    "/buffers/roadmap-intermediates",
+    summary="A roadmap's edges as polylines through their intermediate configurations (VZRI)",
+    response_class=Response,
+    responses=BINARY,
+)
+def roadmap_intermediates_of(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
+) -> Response:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    environment = scene.env.environment
+
+    def build() -> bytes:
+        try:
+            index = scene.roadmap_index(roadmap)
+            return roadmap_intermediates_buffer(environment, roadmap, index)
+        except ValueError as error:
+            raise _unfit(error) from None
+
+    return _binary(request, scene, "roadmap-intermediates", build)
+
+
+@router.get(
+    "/buffers/edge-frames",
+    summary="The robot's motion along a roadmap edge by the local planner, through its "
+    f"intermediate configurations (VZPF, at most {MAX_FRAMES} frames); other robots stand as "
+    "in the scene",
+    response_class=Response,
+    responses=BINARY,
+)
+def edge_frames_buffer(
+    request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep, row: Row
+) -> Response:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened, others=True)
+    index = scene.roadmap_index(roadmap)
+    _picked(roadmap, index, "edge", row)
+    env = scene.env
+
+    def build() -> bytes:
+        try:
+            with env.lock:
+                motion = edge_motion(env.world, roadmap, index, row)
+            rest = current_configurations(
+                env.environment, queries=scene.queries(), roadmap=roadmap, path=scene.path()
+            )
+            return path_buffer(env.environment, motion, rest=rest)
+        except ValueError as error:
+            raise _unfit(error) from None
+
+    return _binary(request, scene, f"edge-frames:{row}", build)
+
+
+@router.get(
     "/buffers/path",
     summary="A path's per-frame body poses (VZPF); robots it does not move stand as in the scene",
     response_class=Response,
@@ -262,3 +394,56 @@ def path_frames_buffer(
             ) from None
 
     return _binary(request, scene, "path", build)
+
+
+@router.get(
+    "/scene/path-validity",
+    summary="Validity of each path frame, with the scene bodies in collision; robots the path "
+    "does not move stand as in the scene",
+)
+def path_validity_of(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> PathValidity:
+    _required(opened, "env", "path")
+    scene = _load(services, access.workspace.id, opened)
+    robot_path = scene.path()
+    assert robot_path is not None
+    env = scene.env
+
+    def build() -> PathValidity:
+        rest = current_configurations(
+            env.environment, queries=scene.queries(), roadmap=scene.roadmap(), path=robot_path
+        )
+        try:
+            with env.lock:
+                return path_validity(env.world, robot_path, rest=rest)
+        except ValueError as error:
+            name = scene.files.path
+            raise ApiError(422, "invalid", f"{name}: {error}", file=name) from None
+
+    return scene.cached("path-validity", build)
+
+
+@router.get(
+    "/scene/roadmap-node",
+    summary="One roadmap node by its row: its id, configuration, component and neighbors",
+)
+def roadmap_node(
+    access: ViewerDep, services: ServicesDep, opened: OpenedDep, row: Row
+) -> RoadmapNodeInfo:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    index = scene.roadmap_index(roadmap)
+    _picked(roadmap, index, "node", row)
+    return node_info(roadmap, index, row)
+
+
+@router.get(
+    "/scene/roadmap-edge",
+    summary="One roadmap edge by its row in the roadmap buffer: its nodes, weight, "
+    "intermediates and how the file lists it",
+)
+def roadmap_edge(
+    access: ViewerDep, services: ServicesDep, opened: OpenedDep, row: Row
+) -> RoadmapEdgeInfo:
+    scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
+    index = scene.roadmap_index(roadmap)
+    _picked(roadmap, index, "edge", row)
+    return edge_info(roadmap, index, row)

@@ -1,0 +1,106 @@
+"""What of a scene is valid, for the viewer to mark: each frame of a path, with the bodies
+in collision as rows of the scene document's ``bodies``, and each node and edge of a roadmap
+(the ``roadmap_validity`` buffer). The caller holds the collision world: it serves one
+thread at a time."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import numpy.typing as npt
+from pydantic import BaseModel, Field
+
+from vizmo.collision import BOUNDARY, CollisionWorld, check_batch, check_edges
+from vizmo.collision.boxes import BoolArray
+from vizmo.collision.world import body_name
+from vizmo.model.arrays import FloatArray
+from vizmo.model.environment import Environment
+from vizmo.model.roadmap import Roadmap
+from vizmo.model.sequences import Path
+from vizmo.scene.buffers import encode_roadmap_validity
+from vizmo.scene.document import multibody_names
+from vizmo.scene.positions import check_path_robots, robot_frames
+
+
+class PathValidity(BaseModel):
+    """The validity of each frame of a path."""
+
+    frames: int = Field(description="Frame count of the path.")
+    valid: list[bool] = Field(description="Per frame: whether the configurations are valid.")
+    colliding: list[list[int]] = Field(
+        description="Per frame: sorted indices in the scene document's bodies of the bodies "
+        "in collision, the robots' and those they touch (every body of a robot that leaves "
+        "the boundary); empty when the frame is valid."
+    )
+    invalid: int = Field(description="How many frames are invalid.")
+
+
+def body_rows(environment: Environment) -> dict[str, list[int]]:
+    """Collision-world name -> rows of the scene document's bodies: each body by its name,
+    and each multibody by its own name (all its bodies), which names a robot outside the
+    boundary."""
+    rows: dict[str, list[int]] = {}
+    start = 0
+    for name, multibody in zip(multibody_names(environment), environment.multibodies, strict=True):
+        count = len(multibody.bodies)
+        for b in range(count):
+            rows[body_name(name, multibody, b)] = [start + b]
+        rows.setdefault(name, list(range(start, start + count)))
+        start += count
+    return rows
+
+
+def path_validity(
+    world: CollisionWorld, path: Path, *, rest: Mapping[int, npt.ArrayLike] | None = None
+) -> PathValidity:
+    """Every frame checked with all robots: those the path does not move stand at
+    ``rest[robot]`` (as in the path frames buffer), moving obstacles at rest. A path of legacy
+    per-link poses has no configurations to check: a ValueError."""
+    environment = world.environment
+    if path.link_poses is not None:
+        raise ValueError(
+            "the path gives legacy per-link poses, not configurations: its frames cannot be "
+            "checked by configuration"
+        )
+    check_path_robots(environment, path)
+    frames = path.frame_count
+    if frames == 0:
+        return PathValidity(frames=0, valid=[], colliding=[], invalid=0)
+    configs: dict[int, FloatArray] = {}
+    for robot in range(len(environment.robots)):
+        rows = robot_frames(environment, path, robot, rest=rest)
+        configs[robot] = np.broadcast_to(rows, (frames, rows.shape[1]))
+    result = check_batch(world, configs)
+    assert result.collisions is not None
+    rows_of = body_rows(environment)
+    colliding = [
+        sorted(
+            {row for pair in pairs for name in pair if name != BOUNDARY for row in rows_of[name]}
+        )
+        for pairs in result.collisions
+    ]
+    valid = result.valid.tolist()
+    return PathValidity(frames=frames, valid=valid, colliding=colliding, invalid=valid.count(False))
+
+
+def roadmap_validity(world: CollisionWorld, roadmap: Roadmap) -> tuple[BoolArray, BoolArray]:
+    """(N,) validity of the nodes and (E,) of the edges, in the order of
+    ``roadmap.undirected_edges()`` (the roadmap buffer's). Only the edges between two valid
+    nodes go to the local planner; the others are invalid. The other robots take no part."""
+    robot, configs = roadmap.robot, roadmap.configs
+    nodes = check_batch(world, {robot: configs}, names=False).valid
+    pairs = roadmap.undirected_edges()
+    edges: BoolArray = nodes[pairs[:, 0]] & nodes[pairs[:, 1]]
+    open_edges = np.flatnonzero(edges)
+    if len(open_edges):
+        starts, goals = pairs[open_edges, 0], pairs[open_edges, 1]
+        edges[open_edges] = check_edges(
+            world, {robot: configs[starts]}, {robot: configs[goals]}
+        ).valid
+    return nodes, edges
+
+
+def roadmap_validity_buffer(world: CollisionWorld, roadmap: Roadmap) -> bytes:
+    """The ``roadmap_validity`` buffer of a roadmap (see :func:`roadmap_validity`)."""
+    return encode_roadmap_validity(*roadmap_validity(world, roadmap))

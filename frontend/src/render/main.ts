@@ -1,0 +1,94 @@
+/**
+ * The render-only page (/render): no UI, one view sized to the request. It draws a scene named
+ * in the URL at once, and offers `window.__vizmoRender(request)` for a posted request, which
+ * resolves with the PNG as a data URL; the server-side snapshot renderer keeps such pages warm.
+ * `document.body.dataset.state` says "ready" (waiting), "drawn" or "error".
+ */
+import { ApiError } from "../api/http";
+import { loadBuffers, loadScene, type LoadedScene } from "../api/workspace";
+import { hexToRgb } from "../scene/colors";
+import { installTestHook } from "../scene/testHook";
+import { Viewer } from "../scene/viewer";
+import { queryMarkers } from "../api/queryMarkers";
+import { requestFromQuery, type RenderRequest } from "./request";
+
+declare global {
+  interface Window {
+    __vizmoRender?: (request: RenderRequest) => Promise<string>;
+  }
+}
+
+const container = document.getElementById("view")!;
+const viewer = new Viewer(container);
+let error: string | null = null;
+let bufferBytes = 0;
+installTestHook((query) => ({
+  ...viewer.stats(),
+  bufferBytes,
+  timings: {},
+  movie: null,
+  error,
+  nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
+  cspace: null,
+}));
+
+async function sceneOf(request: RenderRequest): Promise<LoadedScene> {
+  if (request.scene !== undefined) return loadBuffers(request.workspace ?? "", request.scene);
+  if (request.workspace === undefined)
+    throw new Error("a render request names a workspace or gives a scene");
+  return loadScene(request.workspace, request.files ?? {});
+}
+
+function blobToDataUrl(blob: Blob): Promise<string> {
+  return new Promise((resolve, reject) => {
+    const reader = new FileReader();
+    reader.onload = () => resolve(reader.result as string);
+    reader.onerror = () => reject(reader.error);
+    reader.readAsDataURL(blob);
+  });
+}
+
+async function render(request: RenderRequest): Promise<string> {
+  container.style.width = `${request.width}px`;
+  container.style.height = `${request.height}px`;
+  viewer.resize();
+  const scene = await sceneOf(request);
+  bufferBytes = scene.bytes;
+  viewer.load(scene);
+  viewer.setLayerVisible("roadmap", request.roadmap ?? true);
+  viewer.setGhosts({ show: request.ghosts ?? true, every: request.ghostEvery ?? 10 });
+  viewer.setHelpers({ grid: request.grid ?? true });
+  viewer.setQueryColors({}, request.labels ?? true);
+  if (request.background !== undefined) viewer.setBackground(hexToRgb(request.background));
+  if (request.workspace && scene.document.queries.length > 0 && scene.files.env) {
+    viewer.setQueryMarkers(await queryMarkers(request.workspace, scene.files.env, scene.document));
+  }
+  viewer.control((p) => p.go(request.frame ?? 0));
+  if (typeof request.camera === "string") viewer.presetView(request.camera);
+  else if (request.camera !== undefined) viewer.restoreCamera(request.camera);
+  viewer.draw();
+  const png = await blobToDataUrl(await viewer.screenshot(request.width, request.height));
+  document.body.dataset["state"] = "drawn";
+  return png;
+}
+
+async function guarded(request: RenderRequest): Promise<string> {
+  try {
+    error = null;
+    return await render(request);
+  } catch (e) {
+    error = e instanceof ApiError ? e.where : e instanceof Error ? e.message : String(e);
+    document.body.dataset["state"] = "error";
+    throw new Error(error);
+  }
+}
+
+window.__vizmoRender = guarded;
+document.body.dataset["state"] = "ready";
+try {
+  const fromUrl = requestFromQuery(location.search);
+  if (fromUrl !== null) guarded(fromUrl).catch(() => undefined);
+} catch (e) {
+  error = e instanceof Error ? e.message : String(e);
+  document.body.dataset["state"] = "error";
+}

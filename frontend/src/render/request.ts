@@ -1,0 +1,76 @@
+/** What the render-only page draws: workspace files (in the URL or posted) or a posted scene
+ * document with its buffer URLs, and how to frame and size the picture. */
+import type { CameraState, PresetView } from "../scene/camera";
+import type { SceneSource } from "../api/workspace";
+
+export interface RenderRequest {
+  /** The workspace whose files (or whose kinematics, for query markers) are used. */
+  workspace?: string;
+  files?: { env?: string | null; map?: string | null; path?: string | null; query?: string | null };
+  /** A scene given whole instead of by files. */
+  scene?: SceneSource;
+  width: number;
+  height: number;
+  /** The path frame the robots stand at (default 0). */
+  frame?: number;
+  camera?: PresetView | CameraState;
+  ghosts?: boolean;
+  ghostEvery?: number;
+  roadmap?: boolean;
+  labels?: boolean;
+  grid?: boolean;
+  /** "#rrggbb". */
+  background?: string;
+}
+
+const PRESETS = new Set(["front", "back", "left", "right", "top", "bottom", "iso"]);
+export const DEFAULT_SIZE = { width: 1280, height: 720 };
+export const MAX_SIDE = 8192;
+
+function flag(params: URLSearchParams, name: string): boolean | undefined {
+  const value = params.get(name);
+  return value === null ? undefined : value !== "0" && value !== "false";
+}
+
+function side(value: string | null, fallback: number): number {
+  const n = value === null ? fallback : Number(value);
+  if (!Number.isInteger(n) || n < 1 || n > MAX_SIDE)
+    throw new Error(`a size must be a whole number of pixels from 1 to ${MAX_SIDE}, got ${value}`);
+  return n;
+}
+
+/** The request of a URL's query: ?workspace=&env=&map=&path=&query=&width=&height=&frame=&camera=&ghosts=&roadmap=&labels=&grid=&background= */
+export function requestFromQuery(search: string): RenderRequest | null {
+  const params = new URLSearchParams(search);
+  const workspace = params.get("workspace");
+  if (workspace === null) return null;
+  const request: RenderRequest = {
+    workspace,
+    files: {
+      env: params.get("env"),
+      map: params.get("map"),
+      path: params.get("path"),
+      query: params.get("query"),
+    },
+    width: side(params.get("width"), DEFAULT_SIZE.width),
+    height: side(params.get("height"), DEFAULT_SIZE.height),
+  };
+  const frame = params.get("frame");
+  if (frame !== null) request.frame = Number(frame);
+  const camera = params.get("camera");
+  if (camera !== null) {
+    if (!PRESETS.has(camera))
+      throw new Error(`camera must be one of ${[...PRESETS].join(", ")}, got ${camera}`);
+    request.camera = camera as PresetView;
+  }
+  const ghostEvery = params.get("ghostEvery");
+  if (ghostEvery !== null) request.ghostEvery = Number(ghostEvery);
+  const background = params.get("background");
+  if (background !== null)
+    request.background = background.startsWith("#") ? background : `#${background}`;
+  for (const name of ["ghosts", "roadmap", "labels", "grid"] as const) {
+    const value = flag(params, name);
+    if (value !== undefined) request[name] = value;
+  }
+  return request;
+}

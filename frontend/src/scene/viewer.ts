@@ -1,0 +1,737 @@
+/**
+ * The three.js view: the one object the UI (and the render-only page) talks to. It owns the
+ * renderer, the scene graph and its layers (bodies, roadmap, path ghosts, queries, helpers),
+ * the camera and playback; the UI sets what to show through these typed methods and hears
+ * back through the callbacks. Frames are drawn on demand (and every animation frame while
+ * playing), so an idle view costs nothing.
+ */
+import * as THREE from "three";
+import { CSS2DRenderer } from "three/addons/renderers/CSS2DRenderer.js";
+import type { SceneDocument } from "@vizmo/shared-schema";
+import type { PathFramesBuffer, RoadmapValidityBuffer } from "../api/buffers";
+import type { LoadedScene, PathValidity } from "../api/workspace";
+import { BodiesLayer, type BodyColoring, type RenderMode } from "./bodies";
+import { CameraRig, type CameraState, type PresetView } from "./camera";
+import { pixelsToPng, renderToPixels, type Region } from "./capture";
+import {
+  BACKGROUND_COLOR,
+  componentPalette,
+  DEFAULT_COLORING,
+  GOAL_COLOR,
+  INVALID_COLOR,
+  nodeColors,
+  PATH_COLOR,
+  rgbToHex,
+  SELECTION_COLOR,
+  srgbToLinear,
+  START_COLOR,
+  WAYPOINT_COLORS,
+  type ComponentColoring,
+  type RGB,
+} from "./colors";
+import { NodeRobots, type NodeRobotPoses } from "./nodeRobots";
+import { PathLayer, type GhostStyle } from "./path";
+import { nearestEdge, nearestNode, projectToScreen } from "./picking";
+import { Player, type PlayerState } from "./player";
+import { QueriesLayer, type QueryColors, type WaypointMarker } from "./queries";
+import { RoadmapLayer, type RoadmapStyle } from "./roadmap";
+import { warmUp } from "./warmup";
+
+export type BoundsMode = "file" | "computed" | "hidden";
+
+export type Pick =
+  | { kind: "node"; row: number }
+  | { kind: "edge"; row: number; from: number; to: number }
+  | { kind: "body"; index: number }
+  | null;
+
+/** What the test hook reports: counts of what is drawn now. */
+export interface ViewStats {
+  ready: boolean;
+  bodies: number;
+  visibleBodies: number;
+  roadmapNodes: number;
+  roadmapEdges: number;
+  drawnNodes: number;
+  drawnEdges: number;
+  components: number;
+  pathFrames: number;
+  frame: number;
+  playing: boolean;
+  ghosts: number;
+  colliding: number;
+  collidingFrames: number;
+  invalidNodes: number;
+  invalidEdges: number;
+  queryMarkers: number;
+  labels: number;
+  /** Nodes drawn as the robot standing at them. */
+  nodeRobots: number;
+  drawCalls: number;
+  /** Shader programs compiled so far. */
+  programs: number;
+  frameTimes: number[];
+  /** Milliseconds from navigation start to the first frame of the loaded scene. */
+  firstFrameMs: number | null;
+  /** What is selected in the view. */
+  selection: Pick;
+  /** The first components' colors as drawn, "#rrggbb". */
+  componentColors: string[];
+}
+
+const PICK_RADIUS = 8;
+const FRAME_TIMES_KEPT = 240;
+
+export class Viewer {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly rig: CameraRig;
+  readonly player = new Player();
+  readonly bodies = new BodiesLayer();
+  readonly roadmap: RoadmapLayer;
+  readonly path = new PathLayer();
+  readonly queries = new QueriesLayer();
+  readonly nodeRobots = new NodeRobots();
+  private nodeRobotPoses: NodeRobotPoses | null = null;
+  private labels = new CSS2DRenderer();
+  private helpers = new THREE.Group();
+  private document: SceneDocument | null = null;
+  private pathValidity: PathValidity | null = null;
+  /** The scene's own path, kept while other frames (an edge's) play instead. */
+  private scenePath: PathFramesBuffer | null = null;
+  private playingOther = false;
+  private coloring: ComponentColoring = DEFAULT_COLORING;
+  private overrides = new Map<number, RGB>();
+  private palette: Float32Array = new Float32Array(0);
+  private ghostStyle: GhostStyle = {
+    show: true,
+    every: 10,
+    from: [0.2, 0.6, 1],
+    to: [1, 0.4, 0.2],
+  };
+  private queryColors: QueryColors = {
+    start: rgbToHex(START_COLOR),
+    waypoint: rgbToHex(WAYPOINT_COLORS[0]!),
+    goal: rgbToHex(GOAL_COLOR),
+  };
+  private showQueryLabels = true;
+  private show = { grid: true, axes: false, bounds: "file" as BoundsMode };
+  private mountedBody = -1;
+  private needsRender = true;
+  private last = performance.now();
+  private frameTimes: number[] = [];
+  private running = true;
+  private resizeObserver: ResizeObserver;
+  private pointerDown: { x: number; y: number } | null = null;
+  private ready = false;
+  private loadedAt: number | null = null;
+  /** When the first frame after the last load was drawn (ms since navigation start). */
+  private firstFrameAt: number | null = null;
+  /** Frees the warm-up materials (after the first frame of a scene). */
+  private dropWarmUp: (() => void) | null = null;
+  private selected: Pick = null;
+
+  onPick: ((pick: Pick) => void) | null = null;
+  /** Called with the frame shown, the player's state and how many frames it plays. */
+  onFrame: ((frame: number, state: PlayerState, frameCount: number) => void) | null = null;
+
+  constructor(readonly container: HTMLElement) {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    // Asking for a shader's log waits for its compilation: seconds on a software GL. Only the
+    // development build checks the shaders (ours are three.js's own).
+    this.renderer.debug.checkShaderErrors = import.meta.env.DEV;
+    this.renderer.setClearColor(
+      new THREE.Color().setRGB(...BACKGROUND_COLOR, THREE.SRGBColorSpace),
+    );
+    const canvas = this.renderer.domElement;
+    canvas.style.display = "block";
+    canvas.dataset["vizmo"] = "view";
+    container.appendChild(canvas);
+    this.labels.domElement.style.position = "absolute";
+    this.labels.domElement.style.inset = "0";
+    this.labels.domElement.style.pointerEvents = "none";
+    container.appendChild(this.labels.domElement);
+    this.rig = new CameraRig(canvas, 1);
+    this.rig.controls.addEventListener("change", () => this.requestRender());
+    this.rig.controls.addEventListener("start", () => this.roadmap.setMoving(true));
+    this.rig.controls.addEventListener("end", () => {
+      this.roadmap.setMoving(false);
+      this.requestRender();
+    });
+    this.roadmap = new RoadmapLayer({
+      path: new THREE.Color().setRGB(...PATH_COLOR, THREE.SRGBColorSpace),
+      invalid: new THREE.Color().setRGB(...INVALID_COLOR, THREE.SRGBColorSpace),
+      selection: new THREE.Color().setRGB(...SELECTION_COLOR, THREE.SRGBColorSpace),
+    });
+    this.scene.add(
+      this.helpers,
+      this.bodies.group,
+      this.roadmap.group,
+      this.path.group,
+      this.queries.group,
+    );
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(0.5, -0.8, 1);
+    this.scene.add(sun);
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    canvas.addEventListener(
+      "pointerdown",
+      (e) => (this.pointerDown = { x: e.clientX, y: e.clientY }),
+    );
+    canvas.addEventListener("pointerup", (e) => this.clicked(e));
+    this.resize();
+    this.dropWarmUp = warmUp(this.renderer, this.scene, this.rig.camera);
+    requestAnimationFrame(this.loop);
+  }
+
+  // -- loading -----------------------------------------------------------------------------
+
+  load(scene: LoadedScene): void {
+    this.document = scene.document;
+    this.pathValidity = null;
+    this.overrides.clear();
+    this.bodies.load(scene.document, scene.meshes);
+    this.scenePath = scene.path;
+    this.playingOther = false;
+    this.path.load(scene.path);
+    this.player.frameCount = this.path.frameCount;
+    this.player.first();
+    const roadmap = scene.roadmap;
+    this.palette = componentPalette(
+      scene.document.roadmap?.components ?? 0,
+      this.coloring,
+      this.overrides,
+    );
+    this.roadmap.load(
+      roadmap,
+      roadmap === null ? null : srgbToLinear(nodeColors(roadmap.components, this.palette)),
+      scene.document.roadmap?.path_nodes ?? [],
+      scene.intermediates,
+      this.sceneBox().getSize(new THREE.Vector3()).length() / 150,
+    );
+    this.queries.clear();
+    this.nodeRobotPoses = null;
+    this.nodeRobots.clear();
+    this.rebuildGhosts();
+    this.rebuildHelpers();
+    this.rig.setBounds(this.sceneBox());
+    this.showFrame();
+    this.ready = true;
+    this.loadedAt = performance.now();
+    this.firstFrameAt = null;
+    this.requestRender();
+  }
+
+  setQueryMarkers(markers: WaypointMarker[]): void {
+    this.queries.load(markers, this.document?.queries.length ?? 0);
+    this.redrawQueries();
+  }
+
+  setPathValidity(validity: PathValidity | null): void {
+    this.pathValidity = validity;
+    this.showFrame();
+  }
+
+  setRoadmapValidity(validity: RoadmapValidityBuffer | null): void {
+    this.roadmap.setValidity(validity);
+    this.requestRender();
+  }
+
+  // -- bodies ------------------------------------------------------------------------------
+
+  setBodyMode(indices: readonly number[], mode: RenderMode): void {
+    this.bodies.setMode(indices, mode);
+    this.requestRender();
+  }
+
+  setBodyColor(indices: readonly number[], rgb: RGB): void {
+    this.bodies.setColor(indices, rgb);
+    this.requestRender();
+  }
+
+  setBodyColoring(coloring: BodyColoring): void {
+    this.bodies.setColoring(coloring);
+    this.requestRender();
+  }
+
+  // -- roadmap -----------------------------------------------------------------------------
+
+  setRoadmapStyle(style: Partial<RoadmapStyle>): void {
+    this.roadmap.setStyle(style);
+    this.requestRender();
+  }
+
+  setComponentColoring(
+    coloring: ComponentColoring,
+    overrides: ReadonlyMap<number, RGB> = this.overrides,
+  ): void {
+    this.coloring = coloring;
+    this.overrides = new Map(overrides);
+    const data = this.roadmap.data;
+    this.palette = componentPalette(
+      this.document?.roadmap?.components ?? 0,
+      coloring,
+      this.overrides,
+    );
+    if (data !== null)
+      this.roadmap.setNodeColors(srgbToLinear(nodeColors(data.components, this.palette)));
+    this.redrawNodeRobots();
+    this.requestRender();
+  }
+
+  /** Draws the robot at these nodes (null: none), in the nodes' component colors. */
+  setNodeRobots(poses: NodeRobotPoses | null): void {
+    this.nodeRobotPoses = poses;
+    this.redrawNodeRobots();
+    this.requestRender();
+  }
+
+  private redrawNodeRobots(): void {
+    const data = this.roadmap.data;
+    if (this.nodeRobotPoses === null) return this.nodeRobots.clear();
+    const colors = data === null ? null : srgbToLinear(nodeColors(data.components, this.palette));
+    this.nodeRobots.set(this.nodeRobotPoses, colors, (body) => this.geometryOf(body));
+  }
+
+  private geometryOf(body: number): THREE.BufferGeometry | null {
+    return (this.bodies.meshOf(body)?.geometry as THREE.BufferGeometry | undefined) ?? null;
+  }
+
+  /** The (components, 3) sRGB palette in use, for the UI and the C-space plot. */
+  componentColors(): Float32Array {
+    return this.palette;
+  }
+
+  select(pick: Pick): void {
+    this.selected = pick;
+    this.roadmap.setSelection(
+      pick?.kind === "node" ? pick.row : -1,
+      pick?.kind === "edge" ? pick.row : -1,
+    );
+    this.requestRender();
+  }
+
+  // -- path and playback -------------------------------------------------------------------
+
+  setGhosts(style: Partial<GhostStyle>): void {
+    this.ghostStyle = { ...this.ghostStyle, ...style };
+    this.rebuildGhosts();
+    this.requestRender();
+  }
+
+  private rebuildGhosts(): void {
+    this.path.setGhosts(this.ghostStyle, (body) => this.geometryOf(body));
+  }
+
+  /** Plays other frames (e.g. the robot along a roadmap edge) in place of the path; null goes
+   * back to the scene's path. */
+  playFrames(frames: PathFramesBuffer | null): void {
+    this.playingOther = frames !== null;
+    this.path.load(frames ?? this.scenePath);
+    this.player.frameCount = this.path.frameCount;
+    this.player.first();
+    this.rebuildGhosts();
+    if (frames !== null) this.player.play(1);
+    this.last = performance.now();
+    this.showFrame();
+  }
+
+  /** Runs `change` on the player, then shows where it landed. */
+  control(change: (player: Player) => void): void {
+    change(this.player);
+    this.last = performance.now();
+    this.showFrame();
+  }
+
+  /** Poses the bodies at the player's frame, paints the colliding ones, moves a mounted camera. */
+  private showFrame(): void {
+    const frames = this.path.frames;
+    const frame = this.player.frame;
+    if (frames !== null && frames.bodyCount === this.bodies.count) {
+      this.bodies.setPoses(frames.poses, this.path.offsetOf(frame));
+    }
+    const colliding = (!this.playingOther && this.pathValidity?.colliding[frame]) || [];
+    this.bodies.setColliding(new Set(colliding));
+    if (this.mountedBody >= 0)
+      this.rig.follow(this.bodies.matrixOf(this.mountedBody, new THREE.Matrix4()));
+    this.onFrame?.(frame, this.player.state, this.player.frameCount);
+    this.requestRender();
+  }
+
+  // -- queries -----------------------------------------------------------------------------
+
+  setQueryColors(colors: Partial<QueryColors>, showLabels = this.showQueryLabels): void {
+    this.queryColors = { ...this.queryColors, ...colors };
+    this.showQueryLabels = showLabels;
+    this.redrawQueries();
+  }
+
+  setQueriesVisible(visible: boolean): void {
+    this.queries.group.visible = visible;
+    this.requestRender();
+  }
+
+  private redrawQueries(): void {
+    this.queries.draw(this.queryColors, this.showQueryLabels, (body) => this.geometryOf(body));
+    this.requestRender();
+  }
+
+  // -- helpers, background, camera ---------------------------------------------------------
+
+  setBackground(rgb: RGB): void {
+    this.renderer.setClearColor(new THREE.Color().setRGB(...rgb, THREE.SRGBColorSpace));
+    this.requestRender();
+  }
+
+  setHelpers(show: Partial<{ grid: boolean; axes: boolean; bounds: BoundsMode }>): void {
+    this.show = { ...this.show, ...show };
+    this.rebuildHelpers();
+    this.requestRender();
+  }
+
+  setLayerVisible(layer: "roadmap" | "path" | "queries" | "bodies", visible: boolean): void {
+    const group = {
+      roadmap: this.roadmap.group,
+      path: this.path.group,
+      queries: this.queries.group,
+      bodies: this.bodies.group,
+    }[layer];
+    group.visible = visible;
+    this.requestRender();
+  }
+
+  /** The environment's boundary box, or the box of the bodies when the file gives none. */
+  private boundaryBox(mode: BoundsMode): THREE.Box3 | null {
+    const doc = this.document;
+    if (doc === null || mode === "hidden") return null;
+    const computed = new THREE.Box3(
+      new THREE.Vector3(...doc.bounds[0]!),
+      new THREE.Vector3(...doc.bounds[1]!),
+    );
+    const boundary = doc.boundary;
+    if (mode === "computed" || boundary === null) return computed;
+    if (boundary.shape === "box") {
+      const [x = [0, 0], y = [0, 0], z] = boundary.ranges;
+      const zr = z ?? [computed.min.z, computed.max.z];
+      return new THREE.Box3(
+        new THREE.Vector3(x[0], y[0], zr[0]),
+        new THREE.Vector3(x[1], y[1], zr[1]),
+      );
+    }
+    const [cx = 0, cy = 0, cz = 0] = boundary.center;
+    const r = boundary.radius;
+    return new THREE.Box3(
+      new THREE.Vector3(cx - r, cy - r, cz - r),
+      new THREE.Vector3(cx + r, cy + r, cz + r),
+    );
+  }
+
+  private sceneBox(): THREE.Box3 {
+    const box =
+      this.boundaryBox("computed") ??
+      new THREE.Box3(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
+    const boundary = this.boundaryBox("file");
+    if (boundary !== null) box.union(boundary);
+    if (box.isEmpty() || box.getSize(new THREE.Vector3()).length() === 0) box.expandByScalar(1);
+    return box;
+  }
+
+  private rebuildHelpers(): void {
+    this.helpers.traverse((o) => {
+      const g = o as Partial<THREE.Mesh>;
+      g.geometry?.dispose();
+      (g.material as THREE.Material | undefined)?.dispose();
+    });
+    this.helpers.clear();
+    const box = this.sceneBox();
+    const size = box.getSize(new THREE.Vector3());
+    const center = box.getCenter(new THREE.Vector3());
+    if (this.show.grid) {
+      const extent = Math.max(size.x, size.y) * 1.2;
+      const grid = new THREE.GridHelper(extent, 20, 0x555a66, 0x33363f);
+      grid.rotation.x = Math.PI / 2;
+      grid.position.set(center.x, center.y, box.min.z);
+      grid.name = "grid";
+      this.helpers.add(grid);
+    }
+    if (this.show.axes) {
+      const axes = new THREE.AxesHelper(Math.max(size.length() / 4, 1e-3));
+      axes.name = "axes";
+      this.helpers.add(axes);
+    }
+    const bounds = this.boundaryBox(this.show.bounds);
+    if (bounds !== null) {
+      const helper = new THREE.Box3Helper(bounds, 0x8890a0);
+      helper.name = "bounds";
+      this.helpers.add(helper);
+    }
+  }
+
+  camera(): CameraRig {
+    return this.rig;
+  }
+
+  resetCamera(): void {
+    this.rig.reset();
+    this.requestRender();
+  }
+
+  fitCamera(): void {
+    this.rig.fit();
+    this.requestRender();
+  }
+
+  presetView(view: PresetView): void {
+    this.rig.preset(view);
+    this.requestRender();
+  }
+
+  restoreCamera(state: CameraState): void {
+    this.rig.restore(state);
+    this.requestRender();
+  }
+
+  /** Mounts the camera on a body (it then follows it while the path plays); -1 unmounts. */
+  mountCamera(body: number): void {
+    if (body < 0) {
+      if (this.rig.mounted) this.rig.unmount();
+    } else {
+      this.rig.mountOn(this.bodies.matrixOf(body, new THREE.Matrix4()));
+    }
+    this.mountedBody = body;
+    this.requestRender();
+  }
+
+  // -- picking -----------------------------------------------------------------------------
+
+  private clicked(event: PointerEvent): void {
+    const down = this.pointerDown;
+    this.pointerDown = null;
+    if (down === null || Math.hypot(event.clientX - down.x, event.clientY - down.y) > 4) return;
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const pick = this.pickAt(event.clientX - rect.left, event.clientY - rect.top);
+    this.select(pick);
+    this.onPick?.(pick);
+  }
+
+  /** The roadmap node, else edge, else body under a point of the view (CSS pixels). */
+  pickAt(x: number, y: number): Pick {
+    const data = this.roadmap.data;
+    const { width, height } = this.viewSize();
+    if (data !== null && this.roadmap.group.visible) {
+      const camera = this.rig.camera;
+      camera.updateMatrixWorld();
+      const matrix = new THREE.Matrix4().multiplyMatrices(
+        camera.projectionMatrix,
+        camera.matrixWorldInverse,
+      );
+      const screen = projectToScreen(data.positions, matrix.elements, width, height);
+      const node = nearestNode(screen, x, y, PICK_RADIUS, this.roadmap.shownNodes);
+      if (node >= 0) return { kind: "node", row: node };
+      const edge = nearestEdge(screen, data.edges, x, y, PICK_RADIUS / 2, (e) =>
+        this.roadmap.edgeShown(e),
+      );
+      if (edge >= 0)
+        return {
+          kind: "edge",
+          row: edge,
+          from: data.edges[2 * edge]!,
+          to: data.edges[2 * edge + 1]!,
+        };
+    }
+    const raycaster = new THREE.Raycaster();
+    raycaster.setFromCamera(
+      new THREE.Vector2((x / width) * 2 - 1, 1 - (y / height) * 2),
+      this.rig.camera,
+    );
+    const hit = raycaster.intersectObjects(
+      this.bodies.group.children.filter((o) => o.visible),
+      false,
+    )[0];
+    if (hit === undefined) return null;
+    const index = this.bodies.group.children.indexOf(hit.object);
+    return index >= 0 ? { kind: "body", index } : null;
+  }
+
+  // -- drawing -----------------------------------------------------------------------------
+
+  requestRender(): void {
+    this.needsRender = true;
+  }
+
+  private viewSize(): { width: number; height: number } {
+    return {
+      width: Math.max(this.container.clientWidth, 1),
+      height: Math.max(this.container.clientHeight, 1),
+    };
+  }
+
+  /** Fits the drawing buffer and camera to the container (also called on its resize). */
+  resize(): void {
+    const { width, height } = this.viewSize();
+    this.renderer.setSize(width, height, false);
+    this.renderer.domElement.style.width = `${width}px`;
+    this.renderer.domElement.style.height = `${height}px`;
+    this.labels.setSize(width, height);
+    this.rig.setAspect(width / height);
+    this.requestRender();
+  }
+
+  private loop = (now: number): void => {
+    if (!this.running) return;
+    const seconds = Math.min((now - this.last) / 1000, 0.25);
+    this.last = now;
+    if (this.player.state.playing) {
+      if (this.player.advance(seconds)) this.showFrame();
+      else if (!this.player.state.playing) this.showFrame();
+    }
+    if (this.needsRender) this.draw();
+    requestAnimationFrame(this.loop);
+  };
+
+  /** Renders now; keeps the CPU time of recent frames for the benchmarks. */
+  draw(): void {
+    const started = performance.now();
+    this.needsRender = false;
+    this.renderer.render(this.scene, this.rig.camera);
+    this.labels.render(this.scene, this.rig.camera);
+    if (this.loadedAt !== null && this.firstFrameAt === null) {
+      // Once per scene: read a pixel back, which waits until the GPU has drawn the frame
+      // (gl.finish returns before a software GL has), so the time is that of the drawn frame.
+      const gl = this.renderer.getContext();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+      this.firstFrameAt = performance.now();
+      this.dropWarmUp?.();
+      this.dropWarmUp = null;
+    }
+    this.frameTimes.push(performance.now() - started);
+    if (this.frameTimes.length > FRAME_TIMES_KEPT) this.frameTimes.shift();
+  }
+
+  // -- pictures ----------------------------------------------------------------------------
+
+  /** The view (or a region of it, CSS pixels) rendered at width x height, as PNG. */
+  async screenshot(width: number, height: number, region?: Region): Promise<Blob> {
+    return pixelsToPng(this.pixels(width, height, region));
+  }
+
+  /** The view rendered offscreen at width x height, labels drawn over it. */
+  pixels(width: number, height: number, region?: Region): ImageData {
+    const view = this.viewSize();
+    const image = renderToPixels(
+      this.renderer,
+      this.scene,
+      this.rig.camera,
+      width,
+      height,
+      region,
+      view,
+    );
+    this.drawLabels(image, region ?? { x: 0, y: 0, width: view.width, height: view.height });
+    return image;
+  }
+
+  /** Paints the query labels into an image of a region of the view. */
+  private drawLabels(image: ImageData, region: Region): void {
+    const labels: { text: string; color: string; x: number; y: number }[] = [];
+    const view = this.viewSize();
+    const p = new THREE.Vector3();
+    this.queries.group.updateMatrixWorld();
+    this.queries.group.traverse((o) => {
+      const element = (o as { element?: HTMLElement }).element;
+      if (element === undefined || !this.queries.group.visible) return;
+      p.setFromMatrixPosition(o.matrixWorld).project(this.rig.camera);
+      if (p.z > 1) return;
+      const x = ((p.x + 1) / 2) * view.width;
+      const y = ((1 - p.y) / 2) * view.height;
+      labels.push({ text: element.textContent ?? "", color: element.style.color, x, y });
+    });
+    if (labels.length === 0) return;
+    const canvas = new OffscreenCanvas(image.width, image.height);
+    const context = canvas.getContext("2d")!;
+    context.putImageData(image, 0, 0);
+    const scale = image.height / region.height;
+    context.font = `bold ${Math.round(14 * scale)}px sans-serif`;
+    context.textAlign = "center";
+    context.textBaseline = "middle";
+    for (const label of labels) {
+      context.fillStyle = label.color;
+      context.fillText(
+        label.text,
+        (label.x - region.x) * (image.width / region.width),
+        (label.y - region.y) * scale,
+      );
+    }
+    image.data.set(context.getImageData(0, 0, image.width, image.height).data);
+  }
+
+  // -- the test hook -----------------------------------------------------------------------
+
+  stats(): ViewStats {
+    const info = this.renderer.info.render;
+    const invalid = this.roadmap.invalidCounts();
+    return {
+      ready: this.ready,
+      bodies: this.bodies.count,
+      visibleBodies: this.bodies.group.visible
+        ? Array.from({ length: this.bodies.count }, (_, i) => this.bodies.modeOf(i)).filter(
+            (m) => m !== "hidden",
+          ).length
+        : 0,
+      roadmapNodes: this.roadmap.data?.nodeCount ?? 0,
+      roadmapEdges: this.roadmap.data?.edgeCount ?? 0,
+      drawnNodes: this.roadmap.group.visible ? this.roadmap.drawnNodes : 0,
+      drawnEdges: this.roadmap.group.visible ? this.roadmap.drawnEdges : 0,
+      components: this.document?.roadmap?.components ?? 0,
+      pathFrames: this.path.frameCount,
+      frame: this.player.frame,
+      playing: this.player.state.playing,
+      ghosts: this.path.group.visible ? this.path.ghostCount : 0,
+      colliding: this.bodies.collidingCount(),
+      collidingFrames: this.pathValidity?.invalid ?? 0,
+      invalidNodes: invalid.nodes,
+      invalidEdges: invalid.edges,
+      queryMarkers: this.queries.group.visible ? this.queries.markerCount : 0,
+      labels: this.queries.group.visible ? this.queries.labelCount : 0,
+      nodeRobots: this.roadmap.group.visible ? this.nodeRobots.count : 0,
+      drawCalls: info.calls,
+      programs: this.renderer.info.programs?.length ?? 0,
+      frameTimes: [...this.frameTimes],
+      firstFrameMs: this.firstFrameAt,
+      selection: this.selected,
+      componentColors: Array.from({ length: Math.min(this.palette.length / 3, 16) }, (_, c) =>
+        rgbToHex([this.palette[3 * c]!, this.palette[3 * c + 1]!, this.palette[3 * c + 2]!]),
+      ),
+    };
+  }
+
+  /** Where roadmap nodes are on the view (CSS pixels), for tests that click them. */
+  nodesOnScreen(rows: readonly number[]): [number, number][] {
+    const data = this.roadmap.data;
+    if (data === null) return [];
+    const camera = this.rig.camera;
+    camera.updateMatrixWorld();
+    const p = new THREE.Vector3();
+    const { width, height } = this.viewSize();
+    return rows.map((row) => {
+      p.fromArray(data.positions, 3 * row).project(camera);
+      return [((p.x + 1) / 2) * width, ((1 - p.y) / 2) * height];
+    });
+  }
+
+  dispose(): void {
+    this.running = false;
+    this.resizeObserver.disconnect();
+    this.rig.dispose();
+    this.bodies.clear();
+    this.roadmap.clear();
+    this.path.clear();
+    this.queries.clear();
+    this.renderer.dispose();
+    this.renderer.domElement.remove();
+    this.labels.domElement.remove();
+  }
+}

@@ -1,0 +1,405 @@
+/** One workspace: the scene in the centre, the object tree on the left, properties on the
+ * right, the toolbar above and the timeline below. */
+import { Alert, Anchor, Group, Loader, Text } from "@mantine/core";
+import { useCallback, useEffect, useMemo, useRef, useState } from "react";
+import type { FileRevision, Workspace } from "@vizmo/shared-schema";
+import type { RoadmapValidityBuffer } from "../api/buffers";
+import { ApiError } from "../api/http";
+import {
+  getPathValidity,
+  getRoadmapValidity,
+  getWorkspace,
+  listFiles,
+  getScene,
+  loadBuffers,
+  type LoadedScene,
+  type Opened,
+  type PathValidity,
+} from "../api/workspace";
+import { rgbToHex } from "../scene/colors";
+import type { CSpacePlot } from "../scene/cspace-plot";
+import { sampleRows } from "../scene/nodeRobots";
+import { visibleNodeIndex } from "../scene/roadmap";
+import { installTestHook, type TestReport } from "../scene/testHook";
+import type { Pick, ViewStats } from "../scene/viewer";
+import { CSpaceDialog } from "./CSpaceDialog";
+import { defaultOptions } from "./defaults";
+import { Hud } from "./Hud";
+import { MovieDialog } from "./MovieDialog";
+import { navigate } from "./navigation";
+import { ObjectTree } from "./ObjectTree";
+import { OpenDialog } from "./OpenDialog";
+import { PropertiesPanel } from "./PropertiesPanel";
+import { robotPoses } from "../api/poses";
+import { watchWorkspace } from "../api/socket";
+import { queryMarkers } from "../api/queryMarkers";
+import { ScreenshotDialog } from "./ScreenshotDialog";
+import { Timeline } from "./Timeline";
+import { Toolbar, type Dialog } from "./Toolbar";
+import { UploadDialog } from "./UploadDialog";
+import { useViewer } from "./useViewer";
+import type { TreeSelection, ViewOptions } from "./viewState";
+
+const message = (e: unknown): string =>
+  e instanceof ApiError ? e.where : e instanceof Error ? e.message : String(e);
+
+export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
+  const [ref, viewer] = useViewer();
+  const [workspace, setWorkspace] = useState<Workspace | null>(null);
+  const [files, setFiles] = useState<FileRevision[]>([]);
+  const [scene, setScene] = useState<LoadedScene | null>(null);
+  const [loading, setLoading] = useState(false);
+  const [error, setError] = useState<string | null>(null);
+  const [options, setOptions] = useState<ViewOptions>(defaultOptions(0));
+  const [selection, setSelection] = useState<TreeSelection>({ kind: "scene" });
+  const [dialog, setDialog] = useState<Dialog | null>(null);
+  const [pathValidity, setPathValidity] = useState<PathValidity | null>(null);
+  const [roadmapValidity, setRoadmapValidity] = useState<RoadmapValidityBuffer | null>(null);
+  const [checking, setChecking] = useState(false);
+  const [frame, setFrame] = useState(0);
+  const [playing, setPlaying] = useState(false);
+  /** Frames of what plays: the path's, or an edge's while the robot is shown along one. */
+  const [frameCount, setFrameCount] = useState(0);
+  /** Bumped when a file of the open scene changes, to load it again. */
+  const [version, setVersion] = useState(0);
+  const plot = useRef<CSpacePlot | null>(null);
+  const report = useRef<Omit<TestReport, keyof ViewStats | "nodesOnScreen" | "cspace">>({
+    bufferBytes: 0,
+    timings: {},
+    movie: null,
+    error: null,
+  });
+  const change = useCallback(
+    (patch: Partial<ViewOptions>) => setOptions((o) => ({ ...o, ...patch })),
+    [],
+  );
+
+  useEffect(() => {
+    getWorkspace(id).then(setWorkspace, (e: unknown) => setError(message(e)));
+    listFiles(id).then(setFiles, (e: unknown) => setError(message(e)));
+  }, [id]);
+
+  const openedKey = JSON.stringify(opened);
+  useEffect(() => {
+    if (viewer === null) return;
+    const abort = new AbortController();
+    setLoading(true);
+    setError(null);
+    report.current.error = null;
+    report.current.timings = { requested: performance.now() };
+    getScene(id, opened, abort.signal)
+      .then((source) => {
+        report.current.timings["document"] = performance.now();
+        return loadBuffers(id, source, abort.signal);
+      })
+      .then((loaded) => {
+        report.current.timings["fetched"] = performance.now();
+        const nodes = loaded.roadmap?.nodeCount ?? 0;
+        const fresh = defaultOptions(nodes);
+        setOptions(fresh);
+        setSelection({ kind: "scene" });
+        setPathValidity(null);
+        setRoadmapValidity(null);
+        viewer.setRoadmapStyle({
+          nodeShape: fresh.nodeShape,
+          nodeSize: fresh.nodeSize,
+        });
+        viewer.load(loaded);
+        report.current.timings["built"] = performance.now();
+        setScene(loaded);
+        report.current.bufferBytes = loaded.bytes;
+        return loaded;
+      })
+      .then(async (loaded) => {
+        const doc = loaded.document;
+        if (doc.queries.length > 0)
+          viewer.setQueryMarkers(await queryMarkers(id, loaded.files.env, doc));
+        if (doc.path !== null && !doc.path.link_poses) {
+          const validity = await getPathValidity(id, loaded.files);
+          setPathValidity(validity);
+          viewer.setPathValidity(validity);
+        }
+      })
+      .catch((e: unknown) => {
+        if (abort.signal.aborted) return;
+        setError(message(e));
+        report.current.error = message(e);
+      })
+      .finally(() => setLoading(false));
+    return () => abort.abort();
+  }, [viewer, id, openedKey, version]);
+
+  // Push the options to the viewer.
+  useEffect(() => {
+    if (viewer === null) return;
+    viewer.setLayerVisible("bodies", options.showBodies);
+    viewer.setLayerVisible("roadmap", options.showRoadmap);
+    viewer.setLayerVisible("path", options.showPath);
+    viewer.setQueriesVisible(options.showQueries);
+    viewer.setRoadmapStyle({
+      nodeShape: options.nodeShape,
+      nodeSize: options.nodeSize,
+      showNodes: options.showNodes,
+      showEdges: options.showEdges,
+      visibleComponents: options.visibleComponents,
+    });
+    viewer.setBackground(options.background);
+    viewer.setHelpers({ grid: options.grid, axes: options.axes, bounds: options.bounds });
+    viewer.setBodyColoring(options.bodyColoring);
+  }, [viewer, scene, options]);
+
+  const [palette, setPalette] = useState<Float32Array>(new Float32Array(0));
+  useEffect(() => {
+    if (viewer === null) return;
+    viewer.setComponentColoring(options.coloring, options.componentColors);
+    setPalette(viewer.componentColors());
+  }, [viewer, scene, options.coloring, options.componentColors]);
+
+  useEffect(() => {
+    viewer?.setGhosts({
+      show: options.showPath,
+      every: options.ghostEvery,
+      from: options.ghostFrom,
+      to: options.ghostTo,
+    });
+  }, [viewer, scene, options.showPath, options.ghostEvery, options.ghostFrom, options.ghostTo]);
+
+  useEffect(() => {
+    viewer?.setQueryColors(
+      {
+        start: rgbToHex(options.startColor),
+        waypoint: rgbToHex(options.waypointColor),
+        goal: rgbToHex(options.goalColor),
+      },
+      options.showQueryLabels,
+    );
+  }, [
+    viewer,
+    scene,
+    options.startColor,
+    options.waypointColor,
+    options.goalColor,
+    options.showQueryLabels,
+  ]);
+
+  useEffect(() => {
+    if (viewer === null) return;
+    viewer.onFrame = (f, state, count) => {
+      setFrameCount(count);
+      setFrame(f);
+      setPlaying(state.playing);
+    };
+    viewer.onPick = (pick: Pick) => {
+      if (pick === null) return;
+      if (pick.kind === "node") setSelection({ kind: "node", row: pick.row });
+      else if (pick.kind === "edge") setSelection({ kind: "edge", row: pick.row });
+      else setSelection({ kind: "body", index: pick.index });
+    };
+    return installTestHook((query) => ({
+      ...viewer.stats(),
+      ...report.current,
+      nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
+      cspace: plot.current && {
+        ...plot.current.stats,
+        nodesOnPlot: (query.nodes ?? []).map((row) => plot.current!.screenOf(row)),
+      },
+    }));
+  }, [viewer]);
+
+  // Nodes drawn as robots: the robot posed at a sample of the nodes shown.
+  useEffect(() => {
+    if (viewer === null || scene?.roadmap == null || scene.roadmapConfigs === null) return;
+    if (options.nodeShape !== "robots") {
+      viewer.setNodeRobots(null);
+      return;
+    }
+    let live = true;
+    const { configs, dofs } = scene.roadmapConfigs;
+    const rows = sampleRows(visibleNodeIndex(scene.roadmap.components, options.visibleComponents));
+    const values = rows.map((r) => Array.from(configs.subarray(r * dofs, (r + 1) * dofs)));
+    const robot = scene.document.roadmap!.robot;
+    robotPoses(id, scene.files.env, scene.document, robot, values).then(
+      (bodies) => live && viewer.setNodeRobots({ rows, bodies }),
+      (e: unknown) => live && setError(message(e)),
+    );
+    return () => {
+      live = false;
+    };
+  }, [viewer, id, scene, options.nodeShape, options.visibleComponents]);
+
+  // A node or edge selected in the tree, the plot or the view is selected in all three.
+  useEffect(() => {
+    if (viewer === null || scene?.roadmap == null) return;
+    if (selection.kind === "node") viewer.select({ kind: "node", row: selection.row });
+    else if (selection.kind === "edge") {
+      const e = scene.roadmap.edges;
+      viewer.select({
+        kind: "edge",
+        row: selection.row,
+        from: e[2 * selection.row]!,
+        to: e[2 * selection.row + 1]!,
+      });
+    } else viewer.select(null);
+  }, [viewer, scene, selection]);
+
+  const checkCollisions = useCallback(async () => {
+    if (viewer === null || scene === null) return;
+    setChecking(true);
+    try {
+      if (scene.roadmap !== null) {
+        const validity = await getRoadmapValidity(id, scene.files);
+        setRoadmapValidity(validity);
+        viewer.setRoadmapValidity(validity);
+      }
+      if (scene.document.path !== null && !scene.document.path.link_poses) {
+        const validity = await getPathValidity(id, scene.files);
+        setPathValidity(validity);
+        viewer.setPathValidity(validity);
+      }
+    } catch (e) {
+      setError(message(e));
+    } finally {
+      setChecking(false);
+    }
+  }, [id, scene, viewer]);
+
+  // Files saved by others (or by a planner job) show up: the list at once, the scene when one
+  // of its own files changed.
+  const shown = useRef<string[]>([]);
+  shown.current = scene
+    ? [scene.files.env, scene.files.map, scene.files.path, scene.files.query].filter(
+        (f): f is string => !!f,
+      )
+    : [];
+  useEffect(
+    () =>
+      watchWorkspace(id, (event) => {
+        if (event.kind !== "files_changed") return;
+        void listFiles(id).then(setFiles, () => undefined);
+        const changed = (event.payload["files"] as { path: string }[] | undefined) ?? [];
+        if (changed.some((f) => shown.current.includes(f.path))) setVersion((v) => v + 1);
+      }),
+    [id],
+  );
+
+  const reloadFiles = useCallback(
+    () => listFiles(id).then(setFiles, (e: unknown) => setError(message(e))),
+    [id],
+  );
+  const paths = useMemo(() => files.filter((f) => !f.deleted).map((f) => f.path), [files]);
+
+  return (
+    <div className="vizmo-layout" data-testid="workspace">
+      <header style={{ gridArea: "top" }}>
+        <Group gap="xs" px="xs" py={4} wrap="nowrap">
+          <Anchor
+            href="/workspaces"
+            size="sm"
+            onClick={(e) => {
+              e.preventDefault();
+              navigate({ page: "workspaces" });
+            }}
+          >
+            Workspaces
+          </Anchor>
+          <Text size="sm" fw={600} truncate>
+            {workspace?.name ?? ""}
+          </Text>
+          <Toolbar
+            viewer={viewer}
+            scene={scene}
+            options={options}
+            onChange={change}
+            onDialog={setDialog}
+            onCheck={checkCollisions}
+            checking={checking}
+          />
+          {loading && <Loader size="xs" />}
+        </Group>
+      </header>
+      <nav style={{ gridArea: "tree" }} className="vizmo-panel">
+        <ObjectTree
+          scene={scene}
+          options={options}
+          onChange={change}
+          selection={selection}
+          onSelect={setSelection}
+          palette={palette}
+        />
+      </nav>
+      <main style={{ gridArea: "view" }} className="vizmo-view" ref={ref}>
+        {options.showHud && scene && <Hud scene={scene} selection={selection} frame={frame} />}
+        {error && (
+          <Alert
+            color="red"
+            className="vizmo-error"
+            role="alert"
+            withCloseButton
+            onClose={() => setError(null)}
+          >
+            {error}
+          </Alert>
+        )}
+      </main>
+      <aside style={{ gridArea: "props" }} className="vizmo-panel">
+        <PropertiesPanel
+          viewer={viewer}
+          workspace={id}
+          scene={scene}
+          options={options}
+          onChange={change}
+          selection={selection}
+          onSelect={setSelection}
+          roadmapValidity={roadmapValidity}
+          palette={palette}
+        />
+      </aside>
+      <footer style={{ gridArea: "time" }}>
+        <Timeline
+          viewer={viewer}
+          frames={frameCount}
+          frame={frame}
+          playing={playing}
+          validity={pathValidity}
+        />
+      </footer>
+      <OpenDialog
+        opened={dialog === "open"}
+        onClose={() => setDialog(null)}
+        paths={paths}
+        current={scene?.files ?? null}
+        onOpen={(chosen) => navigate({ page: "workspace", id, opened: chosen })}
+      />
+      <UploadDialog
+        opened={dialog === "upload"}
+        onClose={() => setDialog(null)}
+        workspace={id}
+        onUploaded={reloadFiles}
+      />
+      <ScreenshotDialog
+        opened={dialog === "screenshot"}
+        onClose={() => setDialog(null)}
+        viewer={viewer}
+      />
+      <MovieDialog
+        opened={dialog === "movie"}
+        onClose={() => setDialog(null)}
+        viewer={viewer}
+        frames={frameCount}
+        name={scene?.files.path ?? "movie"}
+        onRecorded={(movie) => (report.current.movie = movie)}
+      />
+      <CSpaceDialog
+        opened={dialog === "cspace"}
+        onClose={() => setDialog(null)}
+        viewer={viewer}
+        scene={scene}
+        palette={palette}
+        options={options}
+        selection={selection}
+        onSelect={setSelection}
+        plot={plot}
+      />
+    </div>
+  );
+}
