@@ -69,7 +69,7 @@ system-deps:
 FRONTEND := frontend
 FRONTEND_STAMP := $(FRONTEND)/node_modules/.installed-$(shell sha1sum $(FRONTEND)/package-lock.json 2>/dev/null | cut -c1-12)
 FRONTEND_SOURCES := $(shell find $(FRONTEND)/src -type f 2>/dev/null) \
-	$(wildcard $(FRONTEND)/*.html $(FRONTEND)/tsconfig*.json $(SCHEMA)/ts/*.ts) \
+	$(wildcard $(FRONTEND)/*.html $(FRONTEND)/tsconfig*.json $(SCHEMA)/ts/*.ts $(SCHEMA)/buffers.json) \
 	$(FRONTEND)/vite.config.ts $(FRONTEND)/package.json $(FRONTEND)/package-lock.json
 
 $(FRONTEND_STAMP): $(FRONTEND)/package.json $(FRONTEND)/package-lock.json

@@ -16,10 +16,11 @@ import av
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import Browser, BrowserContext, Page
+from playwright.sync_api import Browser, BrowserContext, FloatRect, Locator, Page
 
 from tests.api_support import scene_files
 from tests.browser import VIEWPORT, ApiClient, chromium, log_in, scene_report, wait_ready
+from tests.samples_roadmap import hand_map_file
 from tests.servers import Served, vizmo_serve
 from vizmo.demo.scenes import narrow
 from vizmo.formats import path as path_format
@@ -28,6 +29,8 @@ from vizmo.model import Path as RobotPath
 from vizmo.model import Roadmap
 
 PASSWORD = "browser-admin-pw"
+INVALID = "#ff1a8c"
+"""The color of invalid nodes and edges (frontend/src/scene/colors.ts)."""
 DEMOS = ["narrow", "arm", "maze"]
 THROUGH_PLATES = [
     [0.0, 0.0, 0.0, 0, 0, 0],  # in the slot: valid
@@ -44,6 +47,9 @@ TWO_PARTS = np.array(
 )
 """Two clusters of nodes on either side of the plates, in front of them as the camera first
 looks: the roadmap's two components (4 nodes, then 3)."""
+CHECKED = [[0.0, 0.0, 0.0, 0, 0, 0], [0.0, 0.75, 0.0, 0, 0, 0], [0.0, 2.5, 0.0, 0, 0, 0]]
+"""In the slot (valid), in the upper plate (invalid), above the plates (valid): the edge to
+the node in the plate is invalid, and so is the one from the slot up through the plate."""
 TWO_EDGES = np.array([[0, 1], [1, 2], [3, 4], [4, 5], [5, 6], [6, 3]])
 
 
@@ -57,6 +63,11 @@ def _test_files() -> dict[str, bytes]:
     roadmap = Roadmap.from_arrays(np.arange(7), TWO_PARTS, TWO_EDGES, env_file="two.env")
     files["two.map"] = roadmap_format.dumps(roadmap, environment).encode()
     files["two.env"] = files["narrow.env"]
+    files["hand.map"] = hand_map_file()
+    checked = Roadmap.from_arrays(
+        np.arange(3), np.array(CHECKED, float), np.array([[0, 1], [0, 2]]), env_file="narrow.env"
+    )
+    files["checked.map"] = roadmap_format.dumps(checked, environment).encode()
     return files
 
 
@@ -239,6 +250,18 @@ def test_the_timeline_scrubs_and_plays(
     page.wait_for_function("() => window.__vizmoTest().frame === 0")
 
 
+def settled_box(page: Page, element: Locator) -> FloatRect:
+    """The element's box once it stops moving (a dialog scales in as it opens)."""
+    last = None
+    for _ in range(50):
+        box = element.bounding_box()
+        if box is not None and box == last:
+            return box
+        last = box
+        page.wait_for_timeout(100)
+    raise AssertionError(f"{element} kept moving: {last}")
+
+
 def download(page: Page, click: Any) -> bytes:
     with page.expect_download(timeout=120_000) as started:
         click()
@@ -373,14 +396,27 @@ def test_an_edge_animates_the_robot_along_it(
     assert scene_report(page)["selection"]["row"] == 0
     page.get_by_role("button", name="Animate the robot along it").click()
     page.wait_for_function("() => window.__vizmoTest().pathFrames > 1")
-    page.wait_for_function("() => !window.__vizmoTest().playing && window.__vizmoTest().frame > 0")
+    try:
+        page.wait_for_function(
+            "() => !window.__vizmoTest().playing && window.__vizmoTest().frame > 0"
+        )
+    except Exception as error:
+        report = {k: v for k, v in scene_report(page).items() if k != "frameTimes"}
+        raise AssertionError(f"the edge did not play to its end: {report}") from error
 
 
 def test_nodes_drawn_as_robots(page: Page, server: Served, workspaces: dict[str, str]) -> None:
     open_scene(page, server, workspaces["tests"], env="two.env", map="two.map")
     page.get_by_text("Roadmap (7 nodes)").click()
+    page.get_by_text("points", exact=True).click()
+    page.wait_for_timeout(200)
+    points = view_pixels(page)
     page.get_by_text("robots", exact=True).click()
     page.wait_for_function("() => window.__vizmoTest().nodeRobots === 7")
+    page.wait_for_timeout(200)
+    # Seven cubes of the robot's size where there were seven points.
+    changed = (np.abs(view_pixels(page).astype(int) - points).max(axis=2) > 30).sum()
+    assert changed > 2000
 
 
 def test_the_cspace_plot_shares_the_selection(
@@ -389,12 +425,33 @@ def test_the_cspace_plot_shares_the_selection(
     open_scene(page, server, workspaces["tests"], env="two.env", map="two.map")
     page.get_by_role("button", name="C-space").click()
     page.wait_for_function("() => window.__vizmoTest().cspace?.drawnEdges === 6")
-    plot = page.locator("[data-testid=cspace-plot]")
-    box = plot.bounding_box()
-    assert box is not None
+    box = settled_box(page, page.locator("[data-testid=cspace-plot]"))
     (x, y) = scene_report(page, nodes=[5])["cspace"]["nodesOnPlot"][0]
     page.mouse.click(box["x"] + x, box["y"] + y)
     page.wait_for_function(
         "() => { const s = window.__vizmoTest().selection;"
         " return s?.kind === 'node' && s.row === 5; }"
     )
+
+
+def test_edges_run_through_their_intermediate_configurations(
+    page: Page, server: Served, workspaces: dict[str, str]
+) -> None:
+    report = open_scene(page, server, workspaces["tests"], env="narrow.env", map="hand.map")
+    # hand.map: five connected pairs, two of them through intermediates (tests/samples_roadmap)
+    assert report["roadmapEdges"] == report["drawnEdges"] == 5
+    assert report["curvedEdges"] == 2
+
+
+def test_collision_check_marks_invalid_nodes_and_edges(
+    page: Page, server: Served, workspaces: dict[str, str]
+) -> None:
+    open_scene(page, server, workspaces["tests"], env="narrow.env", map="checked.map")
+    assert scene_report(page)["invalidNodes"] == 0
+    page.get_by_role("button", name="Collision check").click()
+    page.wait_for_function("() => window.__vizmoTest().invalidNodes === 1")
+    assert scene_report(page)["invalidEdges"] == 2
+    page.get_by_text("Roadmap (3 nodes)").click()
+    page.get_by_text("1 nodes, 2 edges").wait_for()
+    page.wait_for_timeout(200)
+    assert pixels_near(view_pixels(page), INVALID) > 20

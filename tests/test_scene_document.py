@@ -299,7 +299,8 @@ def test_scene_roadmap_and_path() -> None:
     assert doc.roadmap is not None and doc.path is not None
     assert (doc.roadmap.nodes, doc.roadmap.edges, doc.roadmap.components) == (5, 3, 2)
     assert doc.roadmap.component_sizes == [3, 2]
-    assert doc.roadmap.path_nodes == [0, 2]
+    assert doc.roadmap.path_nodes == doc.roadmap.path_sequence == [0, 2]
+    assert doc.roadmap.path_edges == []  # no edge joins nodes 0 and 2
     assert (doc.path.robots, doc.path.frames, doc.path.node_ids) == ([0], 3, [10, -1, 12])
     assert not doc.path.link_poses
     alone = scene_document(env, roadmap=roadmap).roadmap
@@ -308,6 +309,13 @@ def test_scene_roadmap_and_path() -> None:
     between = np.array([[0.0, 0], [0.5, 0], [1, 0], [2, 1e-3], [3, 3]])
     matched = scene_document(env, roadmap=roadmap, path=Path(configs={0: between})).roadmap
     assert matched is not None and matched.path_nodes == [0, 1, 3]
+    # (0 1) is the first connected pair; no edge joins 1 and 3
+    assert (matched.path_sequence, matched.path_edges) == ([0, 1, 3], [0])
+    back = Path(configs={0: configs[[2, 2, 1, 0, 1]]})
+    walked = scene_document(env, roadmap=roadmap, path=back).roadmap
+    assert walked is not None
+    assert (walked.path_nodes, walked.path_sequence) == ([0, 1, 2], [2, 1, 0, 1])
+    assert walked.path_edges == [1, 0, 0]
     with pytest.raises(ValueError, match="robot 2 does not exist"):
         scene_document(env, roadmap=Roadmap.from_arrays(np.array([1]), configs[:1], robot=2))
 

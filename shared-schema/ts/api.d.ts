@@ -2144,10 +2144,20 @@ export interface components {
              */
             nodes: number;
             /**
+             * Path Edges
+             * @description Rows of the roadmap buffer's edge pairs the path runs along, in its order.
+             */
+            path_edges: number[];
+            /**
              * Path Nodes
              * @description Sorted rows of the nodes the path stands on; empty without a path.
              */
             path_nodes: number[];
+            /**
+             * Path Sequence
+             * @description The rows of the nodes the path stands on in the path's order (a node held for several frames once); empty without a path.
+             */
+            path_sequence: number[];
             /**
              * Robot
              * @description The robot the roadmap is for.

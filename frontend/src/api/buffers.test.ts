@@ -1,10 +1,13 @@
 import { describe, expect, it } from "vitest";
+import layouts from "../../../shared-schema/buffers.json";
 import {
   BufferFormatError,
   parseMesh,
   parsePathFrames,
   parseRoadmap,
   parseRoadmapValidity,
+  readBuffer,
+  type BufferKind,
 } from "./buffers";
 
 function buffer(magic: string, counts: number[], ...sections: ArrayBufferView[]): ArrayBuffer {
@@ -52,7 +55,24 @@ describe("buffers", () => {
     const old = buffer("VZRM", [0, 0]);
     new DataView(old).setUint32(4, 2, true);
     expect(() => parseRoadmap(old)).toThrow(/version 2/);
-    expect(() => parseRoadmap(buffer("VZRM", [1, 0], Float32Array.of(0, 0)))).toThrow(/needs/);
+    expect(() => parseRoadmap(buffer("VZRM", [1, 0], Float32Array.of(0, 0)))).toThrow(
+      /has 32 bytes, got 24/,
+    );
     expect(() => parseRoadmap(new ArrayBuffer(4))).toThrow(/header/);
+  });
+});
+
+describe("layouts", () => {
+  it("read an empty buffer of every kind the backend writes", () => {
+    for (const [kind, layout] of Object.entries(layouts)) {
+      const read = readBuffer(
+        kind as BufferKind,
+        buffer(
+          layout.magic,
+          layout.counts.map(() => 0),
+        ),
+      );
+      expect(Object.keys(read.sections)).toEqual(layout.sections.map((s) => s.name));
+    }
   });
 });

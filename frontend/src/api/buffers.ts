@@ -1,68 +1,77 @@
 /**
- * Views over the backend's binary buffers (layouts: shared-schema/buffers.json). Each
- * section is viewed in place, without copying: a million-edge roadmap stays one ArrayBuffer.
+ * Views over the backend's binary buffers, read by their layouts as data
+ * (shared-schema/buffers.json, generated from the backend's own): a magic, a uint32 version,
+ * one uint32 per count, then each section as one contiguous little-endian array. Sections
+ * are viewed in place, without copying: a million-edge roadmap stays one ArrayBuffer.
  */
+import type { BufferLayout, BufferLayouts } from "@vizmo/shared-schema";
+import layoutData from "../../../shared-schema/buffers.json";
 
-const HEADER_BYTES = 4 + 4;
+const LAYOUTS = layoutData as BufferLayouts;
+export type BufferKind = keyof BufferLayouts & string;
 
 export class BufferFormatError extends Error {}
 
-function header(buffer: ArrayBuffer, magic: string, counts: number): Uint32Array {
-  const need = HEADER_BYTES + 4 * counts;
-  if (buffer.byteLength < need) {
+const VIEWS = { float32: Float32Array, uint32: Uint32Array, uint8: Uint8Array } as const;
+type Dtype = keyof typeof VIEWS;
+type View = InstanceType<(typeof VIEWS)[Dtype]>;
+
+/** A buffer's counts by name and its sections by name. */
+export interface ReadBuffer {
+  counts: Record<string, number>;
+  sections: Record<string, View>;
+}
+
+/** Reads a buffer of a kind by its layout, checking magic, version and size. */
+export function readBuffer(kind: BufferKind, buffer: ArrayBuffer): ReadBuffer {
+  const layout: BufferLayout = LAYOUTS[kind]!;
+  const { magic, counts: names } = layout;
+  const headerBytes = 8 + 4 * names.length;
+  if (buffer.byteLength < headerBytes) {
     throw new BufferFormatError(
-      `a ${magic} buffer needs ${need} header bytes, got ${buffer.byteLength}`,
+      `a ${magic} buffer needs ${headerBytes} header bytes, got ${buffer.byteLength}`,
     );
   }
   const found = String.fromCharCode(...new Uint8Array(buffer, 0, 4));
   if (found !== magic)
     throw new BufferFormatError(`expected a ${magic} buffer, got ${JSON.stringify(found)}`);
-  const words = new Uint32Array(buffer, 4, 1 + counts);
-  if (words[0] !== 1)
-    throw new BufferFormatError(`${magic} version ${words[0]} is not supported (1 is)`);
-  return words.subarray(1);
+  const words = new Uint32Array(buffer, 4, 1 + names.length);
+  if (words[0] !== layout.version) {
+    throw new BufferFormatError(
+      `${magic} version ${words[0]} is not supported (${layout.version} is)`,
+    );
+  }
+  const counts = Object.fromEntries(names.map((name, i) => [name, words[i + 1]!]));
+  const lengths = layout.sections.map((section) =>
+    section.shape.reduce((n, dim) => n * (counts[dim] ?? Number(dim)), 1),
+  );
+  const total = layout.sections.reduce(
+    (bytes, section, i) => bytes + lengths[i]! * VIEWS[section.dtype].BYTES_PER_ELEMENT,
+    headerBytes,
+  );
+  if (total !== buffer.byteLength) {
+    throw new BufferFormatError(
+      `a ${magic} buffer of these counts has ${total} bytes, got ${buffer.byteLength}`,
+    );
+  }
+  let offset = headerBytes;
+  const sections: Record<string, View> = {};
+  layout.sections.forEach((section, i) => {
+    const View = VIEWS[section.dtype];
+    sections[section.name] = new View(buffer, offset, lengths[i]);
+    offset += lengths[i]! * View.BYTES_PER_ELEMENT;
+  });
+  return { counts, sections };
 }
 
-/** Reads consecutive sections, checking the total size at the end. */
-class Sections {
-  private offset: number;
-  constructor(
-    private readonly buffer: ArrayBuffer,
-    private readonly magic: string,
-    counts: number,
-  ) {
-    this.offset = HEADER_BYTES + 4 * counts;
-  }
-  float32(length: number): Float32Array {
-    const view = new Float32Array(this.buffer, this.offset, length);
-    this.offset += 4 * length;
-    return view;
-  }
-  uint32(length: number): Uint32Array {
-    const view = new Uint32Array(this.buffer, this.offset, length);
-    this.offset += 4 * length;
-    return view;
-  }
-  uint8(length: number): Uint8Array {
-    const view = new Uint8Array(this.buffer, this.offset, length);
-    this.offset += length;
-    return view;
-  }
-  end(): void {
-    if (this.offset !== this.buffer.byteLength) {
-      throw new BufferFormatError(
-        `a ${this.magic} buffer of these counts has ${this.offset} bytes, got ${this.buffer.byteLength}`,
-      );
-    }
-  }
-  /** Throws a clear error instead of the RangeError of a view past the end. */
-  need(bytes: number): void {
-    if (this.offset + bytes > this.buffer.byteLength) {
-      throw new BufferFormatError(
-        `a ${this.magic} buffer of these counts needs ${this.offset + bytes} bytes, got ${this.buffer.byteLength}`,
-      );
-    }
-  }
+function section<D extends Dtype>(
+  read: ReadBuffer,
+  name: string,
+  dtype: D,
+): InstanceType<(typeof VIEWS)[D]> {
+  const view = read.sections[name];
+  if (!(view instanceof VIEWS[dtype])) throw new BufferFormatError(`no ${dtype} section ${name}`);
+  return view as InstanceType<(typeof VIEWS)[D]>;
 }
 
 export interface MeshBuffer {
@@ -73,12 +82,11 @@ export interface MeshBuffer {
 }
 
 export function parseMesh(buffer: ArrayBuffer): MeshBuffer {
-  const [v = 0, f = 0] = header(buffer, "VZMS", 2);
-  const s = new Sections(buffer, "VZMS", 2);
-  s.need(12 * v + 12 * f);
-  const out = { positions: s.float32(3 * v), indices: s.uint32(3 * f) };
-  s.end();
-  return out;
+  const read = readBuffer("mesh", buffer);
+  return {
+    positions: section(read, "positions", "float32"),
+    indices: section(read, "indices", "uint32"),
+  };
 }
 
 export interface RoadmapBuffer {
@@ -93,18 +101,14 @@ export interface RoadmapBuffer {
 }
 
 export function parseRoadmap(buffer: ArrayBuffer): RoadmapBuffer {
-  const [n = 0, e = 0] = header(buffer, "VZRM", 2);
-  const s = new Sections(buffer, "VZRM", 2);
-  s.need(16 * n + 8 * e);
-  const out = {
-    nodeCount: n,
-    edgeCount: e,
-    positions: s.float32(3 * n),
-    edges: s.uint32(2 * e),
-    components: s.uint32(n),
+  const read = readBuffer("roadmap", buffer);
+  return {
+    nodeCount: read.counts["N"]!,
+    edgeCount: read.counts["E"]!,
+    positions: section(read, "positions", "float32"),
+    edges: section(read, "edges", "uint32"),
+    components: section(read, "components", "uint32"),
   };
-  s.end();
-  return out;
 }
 
 export interface RoadmapConfigsBuffer {
@@ -115,12 +119,12 @@ export interface RoadmapConfigsBuffer {
 }
 
 export function parseRoadmapConfigs(buffer: ArrayBuffer): RoadmapConfigsBuffer {
-  const [n = 0, d = 0] = header(buffer, "VZRC", 2);
-  const s = new Sections(buffer, "VZRC", 2);
-  s.need(4 * n * d);
-  const out = { nodeCount: n, dofs: d, configs: s.float32(n * d) };
-  s.end();
-  return out;
+  const read = readBuffer("roadmap_configs", buffer);
+  return {
+    nodeCount: read.counts["N"]!,
+    dofs: read.counts["D"]!,
+    configs: section(read, "configs", "float32"),
+  };
 }
 
 export interface PathFramesBuffer {
@@ -131,12 +135,12 @@ export interface PathFramesBuffer {
 }
 
 export function parsePathFrames(buffer: ArrayBuffer): PathFramesBuffer {
-  const [t = 0, b = 0] = header(buffer, "VZPF", 2);
-  const s = new Sections(buffer, "VZPF", 2);
-  s.need(28 * t * b);
-  const out = { frameCount: t, bodyCount: b, poses: s.float32(7 * t * b) };
-  s.end();
-  return out;
+  const read = readBuffer("path_frames", buffer);
+  return {
+    frameCount: read.counts["T"]!,
+    bodyCount: read.counts["B"]!,
+    poses: section(read, "poses", "float32"),
+  };
 }
 
 export interface RoadmapValidityBuffer {
@@ -149,12 +153,13 @@ export interface RoadmapValidityBuffer {
 }
 
 export function parseRoadmapValidity(buffer: ArrayBuffer): RoadmapValidityBuffer {
-  const [n = 0, e = 0] = header(buffer, "VZRV", 2);
-  const s = new Sections(buffer, "VZRV", 2);
-  s.need(n + e);
-  const out = { nodeCount: n, edgeCount: e, nodeValid: s.uint8(n), edgeValid: s.uint8(e) };
-  s.end();
-  return out;
+  const read = readBuffer("roadmap_validity", buffer);
+  return {
+    nodeCount: read.counts["N"]!,
+    edgeCount: read.counts["E"]!,
+    nodeValid: section(read, "node_valid", "uint8"),
+    edgeValid: section(read, "edge_valid", "uint8"),
+  };
 }
 
 export interface RoadmapIntermediatesBuffer {
@@ -169,16 +174,12 @@ export interface RoadmapIntermediatesBuffer {
 }
 
 export function parseRoadmapIntermediates(buffer: ArrayBuffer): RoadmapIntermediatesBuffer {
-  const [k = 0, n = 0] = header(buffer, "VZRI", 2);
-  const s = new Sections(buffer, "VZRI", 2);
-  s.need(12 * k + 12 * n);
-  const out = {
-    pointCount: k,
-    segmentCount: n,
-    positions: s.float32(3 * k),
-    segments: s.uint32(2 * n),
-    edges: s.uint32(n),
+  const read = readBuffer("roadmap_intermediates", buffer);
+  return {
+    pointCount: read.counts["K"]!,
+    segmentCount: read.counts["S"]!,
+    positions: section(read, "positions", "float32"),
+    segments: section(read, "segments", "uint32"),
+    edges: section(read, "edges", "uint32"),
   };
-  s.end();
-  return out;
 }

@@ -65,8 +65,15 @@ export const getScene = (
 ): Promise<SceneResponse> =>
   getJson(`${API}/workspaces/${encodeURIComponent(id)}/scene?${openedQuery(opened)}`, signal);
 
-export const getPathValidity = (id: string, files: SceneFiles): Promise<PathValidity> =>
-  getJson(`${API}/workspaces/${encodeURIComponent(id)}/scene/path-validity?${openedQuery(files)}`);
+export const getPathValidity = (
+  id: string,
+  files: SceneFiles,
+  signal?: AbortSignal,
+): Promise<PathValidity> =>
+  getJson(
+    `${API}/workspaces/${encodeURIComponent(id)}/scene/path-validity?${openedQuery(files)}`,
+    signal,
+  );
 
 export const getRoadmapValidity = async (
   id: string,

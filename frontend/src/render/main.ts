@@ -6,7 +6,7 @@
  */
 import { ApiError } from "../api/http";
 import { loadBuffers, loadScene, type LoadedScene } from "../api/workspace";
-import { hexToRgb } from "../scene/colors";
+import { BACKGROUND_COLOR, hexToRgb } from "../scene/colors";
 import { installTestHook } from "../scene/testHook";
 import { Viewer } from "../scene/viewer";
 import { queryMarkers } from "../api/queryMarkers";
@@ -59,7 +59,9 @@ async function render(request: RenderRequest): Promise<string> {
   viewer.setGhosts({ show: request.ghosts ?? true, every: request.ghostEvery ?? 10 });
   viewer.setHelpers({ grid: request.grid ?? true });
   viewer.setQueryColors({}, request.labels ?? true);
-  if (request.background !== undefined) viewer.setBackground(hexToRgb(request.background));
+  viewer.setBackground(
+    request.background === undefined ? BACKGROUND_COLOR : hexToRgb(request.background),
+  );
   if (request.workspace && scene.document.queries.length > 0 && scene.files.env) {
     viewer.setQueryMarkers(await queryMarkers(request.workspace, scene.files.env, scene.document));
   }
@@ -72,7 +74,16 @@ async function render(request: RenderRequest): Promise<string> {
   return png;
 }
 
-async function guarded(request: RenderRequest): Promise<string> {
+/** Requests draw one at a time, each on the one view. */
+let queue: Promise<unknown> = Promise.resolve();
+
+function guarded(request: RenderRequest): Promise<string> {
+  const drawn = queue.then(() => attempt(request));
+  queue = drawn.catch(() => undefined);
+  return drawn;
+}
+
+async function attempt(request: RenderRequest): Promise<string> {
   try {
     error = null;
     return await render(request);

@@ -26,5 +26,6 @@ describe("render requests", () => {
   it("reject bad sizes and cameras", () => {
     expect(() => requestFromQuery("?workspace=w&width=0")).toThrow(/size/);
     expect(() => requestFromQuery("?workspace=w&camera=up")).toThrow(/camera/);
+    expect(() => requestFromQuery("?workspace=w&frame=x")).toThrow(/frame/);
   });
 });

@@ -56,7 +56,12 @@ export function requestFromQuery(search: string): RenderRequest | null {
     height: side(params.get("height"), DEFAULT_SIZE.height),
   };
   const frame = params.get("frame");
-  if (frame !== null) request.frame = Number(frame);
+  if (frame !== null) {
+    const n = Number(frame);
+    if (!Number.isInteger(n) || n < 0)
+      throw new Error(`frame must be a whole number from 0, got ${frame}`);
+    request.frame = n;
+  }
   const camera = params.get("camera");
   if (camera !== null) {
     if (!PRESETS.has(camera))

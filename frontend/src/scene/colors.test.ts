@@ -8,7 +8,6 @@ import {
   colorDistance,
   componentPalette,
   gradient,
-  gradientColors,
   hexToRgb,
   nodeColors,
   rgbToHex,
@@ -137,13 +136,6 @@ describe("gradient", () => {
     expect(gradient(0.25, [0, 0, 0], [1, 0.5, 0])).toEqual([0.25, 0.125, 0]);
     expect(gradient(-1, [0.2, 0.2, 0.2], [1, 1, 1])).toEqual([0.2, 0.2, 0.2]);
     expect(gradient(2, [0.2, 0.2, 0.2], [1, 1, 1])).toEqual([1, 1, 1]);
-  });
-
-  it("spans from first to last", () => {
-    const colors = gradientColors(3, [0, 0, 0], [1, 1, 0]);
-    expect(Array.from(colors)).toEqual([0, 0, 0, 0.5, 0.5, 0, 1, 1, 0]);
-    expect(Array.from(gradientColors(1, [0.5, 0, 0], [1, 1, 1]))).toEqual([0.5, 0, 0]);
-    expect(gradientColors(0, [0, 0, 0], [1, 1, 1]).length).toBe(0);
   });
 });
 

@@ -19,8 +19,8 @@ export const COLLISION_COLOR: RGB = hexToRgb("#ff0000");
 export const SELECTION_COLOR: RGB = hexToRgb("#ffffff");
 export const START_COLOR: RGB = hexToRgb("#2ecc40");
 export const GOAL_COLOR: RGB = hexToRgb("#ff5a1f");
-/** Waypoints between start and goal, cycled in order. */
-export const WAYPOINT_COLORS: readonly RGB[] = [hexToRgb("#ffd600"), hexToRgb("#2f7dff")];
+/** Waypoints between start and goal. */
+export const WAYPOINT_COLOR: RGB = hexToRgb("#ffd600");
 
 /** Random component colors keep at least this `colorDistance` from these. */
 const AVOIDED: readonly RGB[] = [
@@ -209,12 +209,4 @@ export function gradient(t: number, from: RGB, to: RGB): RGB {
     from[1] + (to[1] - from[1]) * u,
     from[2] + (to[2] - from[2]) * u,
   ];
-}
-
-/** (count, 3) colors evenly along the gradient, first = from, last = to. */
-export function gradientColors(count: number, from: RGB, to: RGB): Float32Array {
-  const out = new Float32Array(3 * count);
-  for (let k = 0; k < count; k++)
-    out.set(gradient(count > 1 ? k / (count - 1) : 0, from, to), 3 * k);
-  return out;
 }

@@ -3,12 +3,14 @@
  * one InstancedMesh per moving body so a thousand ghosts cost one draw call per body. */
 import * as THREE from "three";
 import type { PathFramesBuffer } from "../api/buffers";
+import { gradient, type RGB } from "./colors";
 
 export interface GhostStyle {
   show: boolean;
   every: number;
-  from: [number, number, number];
-  to: [number, number, number];
+  /** sRGB colors of the first and the last ghost. */
+  from: RGB;
+  to: RGB;
 }
 
 /** The frames a ghost is drawn at: 0, k, 2k, ... and always the last. */
@@ -99,11 +101,7 @@ export class PathLayer {
         quaternion.set(p[o + 3]!, p[o + 4]!, p[o + 5]!, p[o + 6]!);
         mesh.setMatrixAt(k, matrix.compose(position, quaternion, unit));
         const f = at.length > 1 ? k / (at.length - 1) : 0;
-        color.setRGB(
-          style.from[0] + (style.to[0] - style.from[0]) * f,
-          style.from[1] + (style.to[1] - style.from[1]) * f,
-          style.from[2] + (style.to[2] - style.from[2]) * f,
-        );
+        color.setRGB(...gradient(f, style.from, style.to), THREE.SRGBColorSpace);
         mesh.setColorAt(k, color);
       });
       this.ghosts.push(mesh);

@@ -35,6 +35,28 @@ describe("Player", () => {
     expect(p.state.playing).toBe(true);
   });
 
+  it("keeps playing from the start after no time or a clock step back", () => {
+    const p = new Player(10);
+    p.play();
+    p.advance(0);
+    p.advance(-0.01);
+    expect(p.state.playing).toBe(true);
+    p.play(-1);
+    p.end();
+    p.play(-1);
+    p.advance(0);
+    expect(p.state.playing).toBe(true);
+  });
+
+  it("never shows a frame past the last while looping", () => {
+    const p = new Player(10);
+    p.setLoop(true);
+    p.setSpeed(1);
+    p.play();
+    p.advance(9.7);
+    expect(p.frame).toBe(0);
+  });
+
   it("steps and goes to frames within range", () => {
     const p = new Player(3);
     p.step(5);

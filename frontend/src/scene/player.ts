@@ -17,7 +17,9 @@ export class Player {
   constructor(public frameCount = 0) {}
 
   get frame(): number {
-    return Math.round(this.state.frame);
+    // Looping keeps the fractional frame in [0, frameCount): rounding up wraps to 0.
+    const frame = Math.round(this.state.frame);
+    return frame >= this.frameCount ? 0 : frame;
   }
 
   get last(): number {
@@ -63,19 +65,24 @@ export class Player {
     this.state = { ...this.state, loop };
   }
 
-  /** Moves a playing player on by `seconds`; returns whether the shown frame changed. */
+  /** Moves a playing player on by `seconds` (none when negative); returns whether the shown
+   * frame changed. */
   advance(seconds: number): boolean {
     const s = this.state;
+    seconds = Math.max(seconds, 0);
     if (!s.playing || this.frameCount < 2) return false;
     const before = this.frame;
     let frame = s.frame + s.direction * s.fps * seconds;
     const span = this.last;
     if (s.loop) {
       frame = ((frame % (span + 1)) + (span + 1)) % (span + 1);
-    } else if (frame >= span || frame <= 0) {
-      frame = Math.min(Math.max(frame, 0), span);
+    } else if (s.direction === 1 ? frame >= span : frame <= 0) {
+      // The end it plays towards: stop there (not at the end it starts from).
+      frame = s.direction === 1 ? span : 0;
       this.state = { ...s, frame, playing: false };
       return this.frame !== before;
+    } else {
+      frame = Math.min(Math.max(frame, 0), span);
     }
     this.state = { ...s, frame };
     return this.frame !== before;

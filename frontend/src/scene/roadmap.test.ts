@@ -1,9 +1,8 @@
 import { describe, expect, it } from "vitest";
 import {
-  degrees,
-  edgesWithin,
   flaggedEdges,
   flaggedNodes,
+  pairsOf,
   polylineColors,
   straightEdges,
   strided,
@@ -27,14 +26,10 @@ describe("roadmap indices", () => {
     expect(Array.from(visibleNodeIndex(components, shown))).toEqual([3, 4]);
   });
 
-  it("finds the edges between marked nodes and the flagged ones", () => {
-    expect(Array.from(edgesWithin(edges, Uint8Array.of(1, 1, 0, 1, 1)))).toEqual([0, 1, 3, 4]);
+  it("finds the pairs of edge rows and the flagged edges and nodes", () => {
+    expect(Array.from(pairsOf(edges, [2, 0]))).toEqual([3, 4, 0, 1]);
     expect(Array.from(flaggedEdges(edges, Uint8Array.of(1, 0, 1)))).toEqual([1, 2]);
     expect(Array.from(flaggedNodes(Uint8Array.of(1, 0, 1, 1, 0)))).toEqual([1, 4]);
-  });
-
-  it("counts degrees", () => {
-    expect(Array.from(degrees(5, edges))).toEqual([1, 2, 1, 1, 1]);
   });
 });
 

@@ -78,15 +78,14 @@ export function visibleNodeIndex(components: Uint32Array, visible: Uint8Array | 
   return out;
 }
 
-/** Edge pairs whose both nodes are marked (e.g. the nodes a path stands on). */
-export function edgesWithin(edges: Uint32Array, marked: Uint8Array): Uint32Array {
-  const out: number[] = [];
-  for (let e = 0; e < edges.length; e += 2) {
-    const u = edges[e]!;
-    const v = edges[e + 1]!;
-    if (marked[u] && marked[v]) out.push(u, v);
+/** The node pairs of some edges (rows of the (E, 2) pairs). */
+export function pairsOf(edges: Uint32Array, rows: ArrayLike<number>): Uint32Array {
+  const out = new Uint32Array(2 * rows.length);
+  for (let k = 0; k < rows.length; k++) {
+    out[2 * k] = edges[2 * rows[k]!]!;
+    out[2 * k + 1] = edges[2 * rows[k]! + 1]!;
   }
-  return Uint32Array.from(out);
+  return out;
 }
 
 /** Edge pairs flagged 0 in a per-edge validity array. */
@@ -149,13 +148,6 @@ export function visibleSegments(
   return Uint32Array.from(out);
 }
 
-/** Degree of every node (each stored pair counts once for both ends). */
-export function degrees(nodeCount: number, edges: Uint32Array): Uint32Array {
-  const out = new Uint32Array(nodeCount);
-  for (let e = 0; e < edges.length; e++) out[edges[e]!]!++;
-  return out;
-}
-
 function indexedGeometry(
   position: THREE.BufferAttribute,
   index: Uint32Array,
@@ -175,6 +167,7 @@ export class RoadmapLayer {
   private color: THREE.BufferAttribute | null = null;
   private edges: THREE.LineSegments | null = null;
   /** Strided samples of the edges and points, drawn instead of them while the camera moves. */
+  private anchor: THREE.Points | null = null;
   private movingEdges: THREE.LineSegments | null = null;
   private movingPoints: THREE.Points | null = null;
   private moving = false;
@@ -186,6 +179,7 @@ export class RoadmapLayer {
   private overlays = new THREE.Group();
   private selection: THREE.Object3D | null = null;
   private pathNodes: Uint32Array = new Uint32Array(0);
+  private pathEdges: Uint32Array = new Uint32Array(0);
   private validity: RoadmapValidityBuffer | null = null;
   private style: RoadmapStyle = {
     nodeShape: "points",
@@ -201,6 +195,8 @@ export class RoadmapLayer {
   /** Edge and node indices drawn now (the visible components). */
   drawnEdges = 0;
   drawnNodes = 0;
+  /** Of the edges drawn, those drawn as polylines through intermediate configurations. */
+  drawnCurved = 0;
   /** Rows of the nodes of the shown components; null when all are shown. */
   shownNodes: Uint32Array | null = null;
 
@@ -214,7 +210,7 @@ export class RoadmapLayer {
   load(
     data: RoadmapBuffer | null,
     nodeColors: Float32Array | null,
-    pathNodes: readonly number[],
+    path: { nodes: readonly number[]; edges: readonly number[] },
     intermediates: RoadmapIntermediatesBuffer | null = null,
     boxUnit = 1,
   ): void {
@@ -228,7 +224,10 @@ export class RoadmapLayer {
       nodeColors ?? new Float32Array(3 * data.nodeCount).fill(1),
       3,
     );
-    this.pathNodes = Uint32Array.from(pathNodes);
+    this.anchor = this.anchorOf(this.position, this.color);
+    this.group.add(this.anchor);
+    this.pathNodes = Uint32Array.from(path.nodes);
+    this.pathEdges = Uint32Array.from(path.edges);
     this.rebuild();
   }
 
@@ -305,6 +304,7 @@ export class RoadmapLayer {
       (e) => visible === null || visible[data.components[data.edges[2 * e]!]!],
     ).length;
     this.drawnEdges = this.style.showEdges ? edgeIndex.length / 2 + curvedShown : 0;
+    this.drawnCurved = this.style.showEdges ? curvedShown : 0;
     if (this.style.showEdges && this.intermediates !== null) {
       this.polylines = this.buildPolylines(data, this.intermediates, visible);
       this.group.add(this.polylines);
@@ -359,6 +359,23 @@ export class RoadmapLayer {
     }
     this.showMoving(this.moving);
     this.rebuildOverlays();
+  }
+
+  /** An object that draws nothing but owns the shared node attributes: the other roadmap
+   * geometries come and go (see {@link disposeOwn}), and disposing this one when the roadmap
+   * goes frees the attributes' GL buffers. */
+  private anchorOf(position: THREE.BufferAttribute, color: THREE.BufferAttribute): THREE.Points {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", position);
+    geometry.setAttribute("color", color);
+    geometry.setDrawRange(0, 0);
+    const anchor = new THREE.Points(
+      geometry,
+      new THREE.PointsMaterial({ vertexColors: true, sizeAttenuation: false }),
+    );
+    anchor.name = "roadmap attributes";
+    anchor.frustumCulled = false;
+    return anchor;
   }
 
   private buildPolylines(
@@ -444,6 +461,7 @@ export class RoadmapLayer {
     if (data === null || this.position === null) return;
     const size =
       this.style.nodeShape === "points" ? this.style.nodeSize + 3 : this.style.nodeSize * 6 + 4;
+    // Drawn over everything: invalid nodes and edges are mostly inside obstacles.
     const add = (
       pairs: Uint32Array,
       nodes: Uint32Array,
@@ -453,7 +471,7 @@ export class RoadmapLayer {
       if (pairs.length > 0) {
         const lines = new THREE.LineSegments(
           indexedGeometry(this.position!, pairs),
-          new THREE.LineBasicMaterial({ color, depthTest: true }),
+          new THREE.LineBasicMaterial({ color, depthTest: false }),
         );
         lines.name = `${name} edges`;
         lines.renderOrder = 2;
@@ -462,7 +480,7 @@ export class RoadmapLayer {
       if (nodes.length > 0 && this.style.showNodes) {
         const points = new THREE.Points(
           indexedGeometry(this.position!, nodes),
-          new THREE.PointsMaterial({ color, size, sizeAttenuation: false }),
+          new THREE.PointsMaterial({ color, size, sizeAttenuation: false, depthTest: false }),
         );
         points.name = `${name} nodes`;
         points.renderOrder = 2;
@@ -470,9 +488,7 @@ export class RoadmapLayer {
       }
     };
     if (this.pathNodes.length > 0) {
-      const marked = new Uint8Array(data.nodeCount);
-      for (const row of this.pathNodes) marked[row] = 1;
-      add(edgesWithin(data.edges, marked), this.pathNodes, this.colors.path, "path");
+      add(pairsOf(data.edges, this.pathEdges), this.pathNodes, this.colors.path, "path");
     }
     if (this.validity !== null && this.validity.nodeCount === data.nodeCount) {
       add(
@@ -482,6 +498,10 @@ export class RoadmapLayer {
         "invalid",
       );
     }
+  }
+
+  get currentStyle(): Readonly<RoadmapStyle> {
+    return this.style;
   }
 
   /** Draws the strided samples instead of all edges and nodes while the camera moves. */
@@ -520,7 +540,7 @@ export class RoadmapLayer {
 
   /** Disposes the main objects; with `last`, the final geometry also frees the shared node
    * attributes (once nothing else draws them). */
-  private disposeMain(last = false): void {
+  private disposeMain(): void {
     for (const sample of [this.movingEdges, this.movingPoints]) {
       if (sample === null) continue;
       this.group.remove(sample);
@@ -533,17 +553,13 @@ export class RoadmapLayer {
       (this.polylines.material as THREE.Material).dispose();
       this.polylines = null;
     }
-    const owned = [this.boxes, this.points, this.edges].filter((o) => o !== null);
-    owned.forEach((object, k) => {
+    for (const object of [this.boxes, this.points, this.edges]) {
+      if (object === null) continue;
       this.group.remove(object);
       (object.material as THREE.Material).dispose();
-      if (object === this.boxes) {
-        this.boxes.dispose();
-        return;
-      }
-      if (last && k === owned.length - 1) object.geometry.dispose();
+      if (object === this.boxes) this.boxes.dispose();
       else disposeOwn(object.geometry);
-    });
+    }
     this.edges = this.points = this.boxes = null;
   }
 
@@ -551,9 +567,15 @@ export class RoadmapLayer {
     this.setSelection(-1, -1);
     for (const child of [...this.overlays.children]) disposeObject(child);
     this.overlays.clear();
-    this.disposeMain(true);
+    this.disposeMain();
+    if (this.anchor !== null) {
+      this.group.remove(this.anchor);
+      this.anchor.geometry.dispose(); // frees the shared node attributes' GL buffers
+      (this.anchor.material as THREE.Material).dispose();
+      this.anchor = null;
+    }
     this.data = this.position = this.color = this.validity = this.intermediates = null;
-    this.drawnEdges = this.drawnNodes = 0;
+    this.drawnEdges = this.drawnNodes = this.drawnCurved = 0;
     this.shownNodes = null;
   }
 }

@@ -12,7 +12,7 @@ import type { PathFramesBuffer, RoadmapValidityBuffer } from "../api/buffers";
 import type { LoadedScene, PathValidity } from "../api/workspace";
 import { BodiesLayer, type BodyColoring, type RenderMode } from "./bodies";
 import { CameraRig, type CameraState, type PresetView } from "./camera";
-import { pixelsToPng, renderToPixels, type Region } from "./capture";
+import { pixelsToPng, renderToPixels, viewOffset, type Region } from "./capture";
 import {
   BACKGROUND_COLOR,
   componentPalette,
@@ -25,7 +25,7 @@ import {
   SELECTION_COLOR,
   srgbToLinear,
   START_COLOR,
-  WAYPOINT_COLORS,
+  WAYPOINT_COLOR,
   type ComponentColoring,
   type RGB,
 } from "./colors";
@@ -54,6 +54,8 @@ export interface ViewStats {
   roadmapEdges: number;
   drawnNodes: number;
   drawnEdges: number;
+  /** Of the drawn edges, those drawn through their intermediate configurations. */
+  curvedEdges: number;
   components: number;
   pathFrames: number;
   frame: number;
@@ -111,7 +113,7 @@ export class Viewer {
   };
   private queryColors: QueryColors = {
     start: rgbToHex(START_COLOR),
-    waypoint: rgbToHex(WAYPOINT_COLORS[0]!),
+    waypoint: rgbToHex(WAYPOINT_COLOR),
     goal: rgbToHex(GOAL_COLOR),
   };
   private showQueryLabels = true;
@@ -171,6 +173,7 @@ export class Viewer {
       this.path.group,
       this.queries.group,
     );
+    this.roadmap.group.add(this.nodeRobots.group);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.8);
     sun.position.set(0.5, -0.8, 1);
@@ -189,7 +192,8 @@ export class Viewer {
 
   // -- loading -----------------------------------------------------------------------------
 
-  load(scene: LoadedScene): void {
+  /** Shows a scene; `keepCamera` keeps the camera where it is (the same files again). */
+  load(scene: LoadedScene, { keepCamera = false }: { keepCamera?: boolean } = {}): void {
     this.document = scene.document;
     this.pathValidity = null;
     this.overrides.clear();
@@ -208,16 +212,20 @@ export class Viewer {
     this.roadmap.load(
       roadmap,
       roadmap === null ? null : srgbToLinear(nodeColors(roadmap.components, this.palette)),
-      scene.document.roadmap?.path_nodes ?? [],
+      {
+        nodes: scene.document.roadmap?.path_nodes ?? [],
+        edges: scene.document.roadmap?.path_edges ?? [],
+      },
       scene.intermediates,
       this.sceneBox().getSize(new THREE.Vector3()).length() / 150,
     );
     this.queries.clear();
     this.nodeRobotPoses = null;
     this.nodeRobots.clear();
+    this.mountCamera(-1);
     this.rebuildGhosts();
     this.rebuildHelpers();
-    this.rig.setBounds(this.sceneBox());
+    if (!keepCamera) this.rig.setBounds(this.sceneBox());
     this.showFrame();
     this.ready = true;
     this.loadedAt = performance.now();
@@ -439,13 +447,17 @@ export class Viewer {
     return box;
   }
 
-  private rebuildHelpers(): void {
+  private clearHelpers(): void {
     this.helpers.traverse((o) => {
       const g = o as Partial<THREE.Mesh>;
       g.geometry?.dispose();
       (g.material as THREE.Material | undefined)?.dispose();
     });
     this.helpers.clear();
+  }
+
+  private rebuildHelpers(): void {
+    this.clearHelpers();
     const box = this.sceneBox();
     const size = box.getSize(new THREE.Vector3());
     const center = box.getCenter(new THREE.Vector3());
@@ -475,21 +487,25 @@ export class Viewer {
   }
 
   resetCamera(): void {
+    this.mountCamera(-1);
     this.rig.reset();
     this.requestRender();
   }
 
   fitCamera(): void {
+    this.mountCamera(-1);
     this.rig.fit();
     this.requestRender();
   }
 
   presetView(view: PresetView): void {
+    this.mountCamera(-1);
     this.rig.preset(view);
     this.requestRender();
   }
 
   restoreCamera(state: CameraState): void {
+    this.mountCamera(-1);
     this.rig.restore(state);
     this.requestRender();
   }
@@ -529,11 +545,12 @@ export class Viewer {
         camera.matrixWorldInverse,
       );
       const screen = projectToScreen(data.positions, matrix.elements, width, height);
-      const node = nearestNode(screen, x, y, PICK_RADIUS, this.roadmap.shownNodes);
+      const { showNodes, showEdges } = this.roadmap.currentStyle;
+      const node = showNodes ? nearestNode(screen, x, y, PICK_RADIUS, this.roadmap.shownNodes) : -1;
       if (node >= 0) return { kind: "node", row: node };
-      const edge = nearestEdge(screen, data.edges, x, y, PICK_RADIUS / 2, (e) =>
-        this.roadmap.edgeShown(e),
-      );
+      const edge = showEdges
+        ? nearestEdge(screen, data.edges, x, y, PICK_RADIUS / 2, (e) => this.roadmap.edgeShown(e))
+        : -1;
       if (edge >= 0)
         return {
           kind: "edge",
@@ -542,6 +559,7 @@ export class Viewer {
           to: data.edges[2 * edge + 1]!,
         };
     }
+    if (!this.bodies.group.visible) return null;
     const raycaster = new THREE.Raycaster();
     raycaster.setFromCamera(
       new THREE.Vector2((x / width) * 2 - 1, 1 - (y / height) * 2),
@@ -634,15 +652,18 @@ export class Viewer {
     return image;
   }
 
-  /** Paints the query labels into an image of a region of the view. */
+  /** Paints the query labels into an image of a region of the view, framed as
+   * {@link renderToPixels} frames it (the region widened or narrowed to the image's aspect). */
   private drawLabels(image: ImageData, region: Region): void {
-    const labels: { text: string; color: string; x: number; y: number }[] = [];
     const view = this.viewSize();
+    const frame = viewOffset(view, image.width / image.height, region);
+    const labels: { text: string; color: string; x: number; y: number }[] = [];
     const p = new THREE.Vector3();
+    if (!this.queries.group.visible) return;
     this.queries.group.updateMatrixWorld();
     this.queries.group.traverse((o) => {
       const element = (o as { element?: HTMLElement }).element;
-      if (element === undefined || !this.queries.group.visible) return;
+      if (element === undefined) return;
       p.setFromMatrixPosition(o.matrixWorld).project(this.rig.camera);
       if (p.z > 1) return;
       const x = ((p.x + 1) / 2) * view.width;
@@ -653,17 +674,13 @@ export class Viewer {
     const canvas = new OffscreenCanvas(image.width, image.height);
     const context = canvas.getContext("2d")!;
     context.putImageData(image, 0, 0);
-    const scale = image.height / region.height;
+    const scale = image.height / frame.height;
     context.font = `bold ${Math.round(14 * scale)}px sans-serif`;
     context.textAlign = "center";
     context.textBaseline = "middle";
     for (const label of labels) {
       context.fillStyle = label.color;
-      context.fillText(
-        label.text,
-        (label.x - region.x) * (image.width / region.width),
-        (label.y - region.y) * scale,
-      );
+      context.fillText(label.text, (label.x - frame.x) * scale, (label.y - frame.y) * scale);
     }
     image.data.set(context.getImageData(0, 0, image.width, image.height).data);
   }
@@ -685,6 +702,7 @@ export class Viewer {
       roadmapEdges: this.roadmap.data?.edgeCount ?? 0,
       drawnNodes: this.roadmap.group.visible ? this.roadmap.drawnNodes : 0,
       drawnEdges: this.roadmap.group.visible ? this.roadmap.drawnEdges : 0,
+      curvedEdges: this.roadmap.group.visible ? this.roadmap.drawnCurved : 0,
       components: this.document?.roadmap?.components ?? 0,
       pathFrames: this.path.frameCount,
       frame: this.player.frame,
@@ -730,7 +748,11 @@ export class Viewer {
     this.roadmap.clear();
     this.path.clear();
     this.queries.clear();
+    this.nodeRobots.clear();
+    this.clearHelpers();
+    this.dropWarmUp?.();
     this.renderer.dispose();
+    this.renderer.forceContextLoss();
     this.renderer.domElement.remove();
     this.labels.domElement.remove();
   }

@@ -1,5 +1,5 @@
 /** The app: who is logged in, and the page of the route. */
-import { Center, Loader } from "@mantine/core";
+import { Alert, Center, Loader } from "@mantine/core";
 import { useCallback, useEffect, useState } from "react";
 import type { Me } from "@vizmo/shared-schema";
 import { ApiError } from "../api/http";
@@ -12,11 +12,13 @@ import { WorkspacesPage } from "./WorkspacesPage";
 export function App() {
   const route = useRoute();
   const [user, setUser] = useState<Me | null | undefined>(undefined);
+  const [failure, setFailure] = useState<string | null>(null);
 
   useEffect(() => {
     me().then(setUser, (error: unknown) => {
+      // 401: not logged in; anything else: the server could not say who we are.
       if (error instanceof ApiError && error.status === 401) setUser(null);
-      else setUser(null);
+      else setFailure(error instanceof Error ? error.message : String(error));
     });
   }, []);
 
@@ -35,6 +37,15 @@ export function App() {
     navigate({ page: "login", next: null });
   }, []);
 
+  if (failure !== null) {
+    return (
+      <Center h="100%">
+        <Alert color="red" title="The server did not answer">
+          {failure}
+        </Alert>
+      </Center>
+    );
+  }
   if (user === undefined) {
     return (
       <Center h="100%">

@@ -1,17 +1,17 @@
 /** The C-space projection plot: the roadmap on two DOFs the user picks, colored as in the 3D
  * view, its selection shared with the view and the tree. */
 import { Group, Modal, Select } from "@mantine/core";
-import { useEffect, useState } from "react";
+import { useCallback, useEffect, useMemo, useState } from "react";
 import type { LoadedScene } from "../api/workspace";
+import { nodeColors } from "../scene/colors";
 import { CSpacePlot } from "../scene/cspace-plot";
-import type { Viewer } from "../scene/viewer";
 import type { TreeSelection, ViewOptions } from "./viewState";
 
 interface Props {
   opened: boolean;
   onClose: () => void;
-  viewer: Viewer | null;
   scene: LoadedScene | null;
+  /** (components, 3) sRGB colors of the components as drawn. */
   palette: Float32Array;
   options: ViewOptions;
   selection: TreeSelection;
@@ -31,14 +31,16 @@ export function CSpaceDialog({
   plot,
 }: Props) {
   const [canvas, setCanvas] = useState<HTMLCanvasElement | null>(null);
+  const [made, setMade] = useState<CSpacePlot | null>(null);
   const [axes, setAxes] = useState<[number, number]>([0, 1]);
   const robot = scene?.document.multibodies.find((m) => m.robot === scene.document.roadmap?.robot);
-  const dofs = robot?.dofs ?? [];
+  const dofs = useMemo(() => robot?.dofs ?? [], [robot]);
+  const canvasRef = useCallback((element: HTMLCanvasElement | null) => setCanvas(element), []);
 
   useEffect(() => {
     if (canvas === null || scene?.roadmap == null || scene.roadmapConfigs === null) return;
-    const made = new CSpacePlot(canvas);
-    made.setRoadmap({
+    const created = new CSpacePlot(canvas);
+    created.setRoadmap({
       configs: scene.roadmapConfigs.configs,
       dofs: scene.roadmapConfigs.dofs,
       edges: scene.roadmap.edges,
@@ -46,24 +48,42 @@ export function CSpaceDialog({
       dofNames: dofs.map((d) => d.name),
       dofBounds: dofs.map((d) => ({ lower: d.lower, upper: d.upper })),
     });
-    plot.current = made;
+    created.setHighlight(Uint32Array.from(scene.document.roadmap?.path_sequence ?? []));
+    const resized = new ResizeObserver(() => created.resize());
+    resized.observe(canvas);
+    plot.current = created;
+    setMade(created);
     return () => {
-      made.dispose();
+      resized.disconnect();
+      created.dispose();
       plot.current = null;
+      setMade(null);
     };
-  }, [canvas, scene]);
+  }, [canvas, scene, dofs, plot]);
+
+  const count = scene?.roadmapConfigs?.dofs ?? 0;
+  useEffect(() => {
+    if (made !== null && axes[0] < count && axes[1] < count) made.setAxes(axes[0], axes[1]);
+  }, [made, axes, count]);
 
   useEffect(() => {
-    const p = plot.current;
-    if (p === null || scene?.roadmap == null) return;
-    if (axes[0] < (scene.roadmapConfigs?.dofs ?? 0) && axes[1] < (scene.roadmapConfigs?.dofs ?? 0))
-      p.setAxes(axes[0], axes[1]);
-    p.setNodeColors(nodeColorsOf(scene.roadmap.components, palette));
-    p.setVisibleComponents(options.visibleComponents);
-    p.setHighlight(Uint32Array.from(scene.document.roadmap?.path_nodes ?? []));
-    p.setSelection(selection.kind === "node" ? selection.row : -1);
-    p.onSelect = (node) => node >= 0 && onSelect({ kind: "node", row: node });
-  }, [canvas, scene, axes, palette, options.visibleComponents, selection, onSelect]);
+    if (made !== null && scene?.roadmap)
+      made.setNodeColors(nodeColors(scene.roadmap.components, palette));
+  }, [made, scene, palette]);
+
+  useEffect(
+    () => made?.setVisibleComponents(options.visibleComponents),
+    [made, options.visibleComponents],
+  );
+
+  useEffect(
+    () => made?.setSelection(selection.kind === "node" ? selection.row : -1),
+    [made, selection],
+  );
+
+  useEffect(() => {
+    if (made !== null) made.onSelect = (node) => node >= 0 && onSelect({ kind: "node", row: node });
+  }, [made, onSelect]);
 
   const choices = dofs.map((d, i) => ({ value: String(i), label: d.name }));
   return (
@@ -85,20 +105,10 @@ export function CSpaceDialog({
         />
       </Group>
       <canvas
-        ref={(c) => {
-          setCanvas(c);
-          if (c) requestAnimationFrame(() => plot.current?.resize());
-        }}
+        ref={canvasRef}
         data-testid="cspace-plot"
         style={{ width: "100%", height: 480, display: "block" }}
       />
     </Modal>
   );
-}
-
-function nodeColorsOf(components: Uint32Array, palette: Float32Array): Float32Array {
-  const out = new Float32Array(3 * components.length);
-  for (let i = 0; i < components.length; i++)
-    out.set(palette.subarray(3 * components[i]!, 3 * components[i]! + 3), 3 * i);
-  return out;
 }

@@ -46,7 +46,14 @@ export function MovieDialog({ opened, onClose, viewer, frames, name, onRecorded 
   useEffect(() => {
     if (!opened) return;
     const size = movieSize(width, height);
-    encodableCodecs(format, size.width, size.height).then(setCodecs, () => setCodecs([]));
+    let live = true;
+    encodableCodecs(format, size.width, size.height).then(
+      (found) => live && setCodecs(found),
+      () => live && setCodecs([]),
+    );
+    return () => {
+      live = false;
+    };
   }, [opened, format, width, height]);
 
   const record = async () => {

@@ -1,7 +1,7 @@
 /** The object tree: robots and their bodies, obstacles, the roadmap's components, the path and
  * the queries. Selecting an item shows it in the properties panel; the checkboxes show or hide. */
 import { Checkbox, ColorSwatch, Group, NavLink, ScrollArea, Text } from "@mantine/core";
-import type { ReactNode } from "react";
+import { memo, type ReactNode } from "react";
 import type { LoadedScene } from "../api/workspace";
 import { rgbToHex } from "../scene/colors";
 import type { TreeSelection, ViewOptions } from "./viewState";
@@ -40,7 +40,14 @@ export function toggledComponent(
   return visible.every((v) => v === 1) ? null : visible;
 }
 
-export function ObjectTree({ scene, options, onChange, selection, onSelect, palette }: Props) {
+export const ObjectTree = memo(function ObjectTree({
+  scene,
+  options,
+  onChange,
+  selection,
+  onSelect,
+  palette,
+}: Props) {
   if (scene === null) return <Text c="dimmed">No scene open</Text>;
   const doc = scene.document;
   const item = (
@@ -113,7 +120,7 @@ export function ObjectTree({ scene, options, onChange, selection, onSelect, pale
       )}
     </ScrollArea>
   );
-}
+});
 
 export function paletteColor(palette: Float32Array, component: number): [number, number, number] {
   return [

@@ -13,7 +13,7 @@ import {
   Text,
   Title,
 } from "@mantine/core";
-import { useEffect, useState, type ReactNode } from "react";
+import { memo, useEffect, useMemo, useRef, useState, type ReactNode } from "react";
 import type { RoadmapValidityBuffer } from "../api/buffers";
 import {
   getEdgeFrames,
@@ -79,6 +79,32 @@ function ColorField({
   );
 }
 
+type Flag = {
+  [K in keyof ViewOptions]: ViewOptions[K] extends boolean ? K : never;
+}[keyof ViewOptions];
+
+/** A switch for one of the on/off view options. */
+function OptionSwitch({
+  label,
+  name,
+  options,
+  onChange,
+}: {
+  label: string;
+  name: Flag;
+  options: ViewOptions;
+  onChange: (patch: Partial<ViewOptions>) => void;
+}) {
+  return (
+    <Switch
+      size="xs"
+      label={label}
+      checked={options[name]}
+      onChange={(e) => onChange({ [name]: e.currentTarget.checked })}
+    />
+  );
+}
+
 const RENDER_MODES: RenderMode[] = ["solid", "wire", "hidden"];
 
 function BodyModes({ viewer, bodies }: { viewer: Viewer | null; bodies: number[] }) {
@@ -112,7 +138,7 @@ function BodyColor({ viewer, bodies }: { viewer: Viewer | null; bodies: number[]
   );
 }
 
-export function PropertiesPanel(props: Props) {
+export const PropertiesPanel = memo(function PropertiesPanel(props: Props) {
   const { viewer, scene, options, onChange, selection } = props;
   if (scene === null) return null;
   const doc = scene.document;
@@ -130,18 +156,8 @@ export function PropertiesPanel(props: Props) {
               ["bodies", doc.bodies.length],
             ]}
           />
-          <Switch
-            size="xs"
-            label="Grid"
-            checked={options.grid}
-            onChange={(e) => onChange({ grid: e.currentTarget.checked })}
-          />
-          <Switch
-            size="xs"
-            label="Axes"
-            checked={options.axes}
-            onChange={(e) => onChange({ axes: e.currentTarget.checked })}
-          />
+          <OptionSwitch label="Grid" name="grid" options={options} onChange={onChange} />
+          <OptionSwitch label="Axes" name="axes" options={options} onChange={onChange} />
           <Select
             size="xs"
             label="Bounding box"
@@ -168,12 +184,7 @@ export function PropertiesPanel(props: Props) {
             value={options.background}
             onChange={(background) => onChange({ background })}
           />
-          <Switch
-            size="xs"
-            label="Text labels"
-            checked={options.showHud}
-            onChange={(e) => onChange({ showHud: e.currentTarget.checked })}
-          />
+          <OptionSwitch label="Text labels" name="showHud" options={options} onChange={onChange} />
         </Stack>
       );
     case "multibody": {
@@ -241,12 +252,7 @@ export function PropertiesPanel(props: Props) {
               ["roadmap nodes", doc.roadmap?.path_nodes.length ?? "—"],
             ]}
           />
-          <Switch
-            size="xs"
-            label="Show ghosts"
-            checked={options.showPath}
-            onChange={(e) => onChange({ showPath: e.currentTarget.checked })}
-          />
+          <OptionSwitch label="Show ghosts" name="showPath" options={options} onChange={onChange} />
           <NumberInput
             size="xs"
             label="A ghost every k frames"
@@ -280,11 +286,11 @@ export function PropertiesPanel(props: Props) {
               ])}
             />
           ))}
-          <Switch
-            size="xs"
+          <OptionSwitch
             label="Labels"
-            checked={options.showQueryLabels}
-            onChange={(e) => onChange({ showQueryLabels: e.currentTarget.checked })}
+            name="showQueryLabels"
+            options={options}
+            onChange={onChange}
           />
           <ColorField
             label="Start"
@@ -305,16 +311,24 @@ export function PropertiesPanel(props: Props) {
       );
     }
   }
+});
+
+function invalidCount(valid: Uint8Array): number {
+  let n = 0;
+  for (const v of valid) n += v ? 0 : 1;
+  return n;
 }
 
-function RoadmapProperties({ scene, options, onChange, roadmapValidity }: Props) {
+function RoadmapProperties({ scene, options, onChange, onSelect, roadmapValidity }: Props) {
   const r = scene!.document.roadmap!;
-  const invalidNodes = roadmapValidity
-    ? roadmapValidity.nodeValid.reduce((n, v) => n + (v ? 0 : 1), 0)
-    : null;
-  const invalidEdges = roadmapValidity
-    ? roadmapValidity.edgeValid.reduce((n, v) => n + (v ? 0 : 1), 0)
-    : null;
+  const invalidNodes = useMemo(
+    () => roadmapValidity && invalidCount(roadmapValidity.nodeValid),
+    [roadmapValidity],
+  );
+  const invalidEdges = useMemo(
+    () => roadmapValidity && invalidCount(roadmapValidity.edgeValid),
+    [roadmapValidity],
+  );
   return (
     <Stack gap="xs">
       <Title order={5}>Roadmap</Title>
@@ -333,18 +347,8 @@ function RoadmapProperties({ scene, options, onChange, roadmapValidity }: Props)
           ],
         ]}
       />
-      <Switch
-        size="xs"
-        label="Nodes"
-        checked={options.showNodes}
-        onChange={(e) => onChange({ showNodes: e.currentTarget.checked })}
-      />
-      <Switch
-        size="xs"
-        label="Edges"
-        checked={options.showEdges}
-        onChange={(e) => onChange({ showEdges: e.currentTarget.checked })}
-      />
+      <OptionSwitch label="Nodes" name="showNodes" options={options} onChange={onChange} />
+      <OptionSwitch label="Edges" name="showEdges" options={options} onChange={onChange} />
       <SegmentedControl
         size="xs"
         value={options.nodeShape}
@@ -408,6 +412,19 @@ function RoadmapProperties({ scene, options, onChange, roadmapValidity }: Props)
           Show all components
         </Button>
       </Group>
+      <NumberInput
+        size="xs"
+        label={`Component (0 to ${r.components - 1}, largest first)`}
+        min={0}
+        max={Math.max(r.components - 1, 0)}
+        placeholder="go to a component"
+        onKeyDown={(e) => {
+          const index = Number(e.currentTarget.value);
+          if (e.key === "Enter" && Number.isInteger(index) && index >= 0 && index < r.components) {
+            onSelect({ kind: "component", index });
+          }
+        }}
+      />
     </Stack>
   );
 }
@@ -512,20 +529,34 @@ function EdgeProperties({
     [workspace, scene, edge],
   );
   const [animating, setAnimating] = useState(false);
+  const [failed, setFailed] = useState<string | null>(null);
+  const played = useRef(false);
   const valid = roadmapValidity
     ? roadmapValidity.edgeValid[edge]
       ? "valid"
       : "invalid"
     : "not checked";
+  // Leaving the edge (another selection) goes back to the path.
+  useEffect(
+    () => () => {
+      if (played.current) viewer?.playFrames(null);
+    },
+    [viewer, edge],
+  );
   const animate = async () => {
     if (viewer === null || scene === null) return;
     setAnimating(true);
+    setFailed(null);
     try {
       viewer.playFrames(await getEdgeFrames(workspace, scene.files, edge));
+      played.current = true;
+    } catch (e) {
+      setFailed(e instanceof Error ? e.message : String(e));
     } finally {
       setAnimating(false);
     }
   };
+  const from = scene!.roadmap?.edges[2 * edge];
   return (
     <Stack gap="xs" data-testid="edge-properties">
       <Title order={5}>Edge {edge}</Title>
@@ -535,16 +566,23 @@ function EdgeProperties({
           ["to", info ? `node ${info.to_id} (row ${info.to_row})` : "…"],
           ["weight", info?.weight == null ? "—" : formatNumber(info.weight)],
           ["intermediates", info?.intermediates ?? "…"],
-          ["component", scene!.roadmap?.components[info?.from_row ?? 0] ?? "—"],
+          ["component", from === undefined ? "—" : (scene!.roadmap?.components[from] ?? "—")],
           ["validity", valid],
         ]}
       />
-      {error && <Text c="red">{error}</Text>}
+      {(error ?? failed) && <Text c="red">{error ?? failed}</Text>}
       <Group gap="xs">
         <Button size="compact-xs" loading={animating} onClick={animate}>
           Animate the robot along it
         </Button>
-        <Button size="compact-xs" variant="default" onClick={() => viewer?.playFrames(null)}>
+        <Button
+          size="compact-xs"
+          variant="default"
+          onClick={() => {
+            played.current = false;
+            viewer?.playFrames(null);
+          }}
+        >
           Back to the path
         </Button>
       </Group>

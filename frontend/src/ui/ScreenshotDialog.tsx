@@ -1,5 +1,5 @@
 /** A PNG of the view, or of a region dragged on it, at a chosen resolution. */
-import { Button, Group, Modal, NumberInput, Stack, Text } from "@mantine/core";
+import { Alert, Button, Group, Modal, NumberInput, Stack, Text } from "@mantine/core";
 import { useState } from "react";
 import { downloadBlob, type Region } from "../scene/capture";
 import type { Viewer } from "../scene/viewer";
@@ -64,14 +64,18 @@ export function ScreenshotDialog({ opened, onClose, viewer }: Props) {
   const [width, setWidth] = useState(1920);
   const [height, setHeight] = useState(1080);
   const [busy, setBusy] = useState(false);
+  const [error, setError] = useState<string | null>(null);
 
   const save = async (region?: Region) => {
     if (viewer === null) return;
     setBusy(true);
+    setError(null);
     try {
       // A region keeps its own aspect: the chosen width, and the height that goes with it.
       const h = region ? Math.max(1, Math.round((width * region.height) / region.width)) : height;
       downloadBlob(await viewer.screenshot(width, h, region), "vizmo-snapshot.png");
+    } catch (e) {
+      setError(e instanceof Error ? e.message : String(e));
     } finally {
       setBusy(false);
     }
@@ -106,6 +110,7 @@ export function ScreenshotDialog({ opened, onClose, viewer }: Props) {
         <Text size="xs" c="dimmed">
           The view is drawn again at this size (not scaled up from the screen).
         </Text>
+        {error && <Alert color="red">{error}</Alert>}
         <Group justify="flex-end">
           <Button variant="default" onClick={drag}>
             Drag a region…

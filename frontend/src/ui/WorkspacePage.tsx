@@ -2,7 +2,7 @@
  * right, the toolbar above and the timeline below. */
 import { Alert, Anchor, Group, Loader, Text } from "@mantine/core";
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
-import type { FileRevision, Workspace } from "@vizmo/shared-schema";
+import type { EventPayload, FileRevision, Workspace } from "@vizmo/shared-schema";
 import type { RoadmapValidityBuffer } from "../api/buffers";
 import { ApiError } from "../api/http";
 import {
@@ -80,52 +80,56 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   }, [id]);
 
   const openedKey = JSON.stringify(opened);
+  /** The files the view shows now: a reload of the same files keeps the user's view. */
+  const shownKey = useRef<string | null>(null);
   useEffect(() => {
     if (viewer === null) return;
     const abort = new AbortController();
+    const live = () => !abort.signal.aborted;
+    const again = shownKey.current === openedKey;
+    const timings: Record<string, number> = { requested: performance.now() };
+    report.current.error = null;
+    report.current.timings = timings;
     setLoading(true);
     setError(null);
-    report.current.error = null;
-    report.current.timings = { requested: performance.now() };
-    getScene(id, opened, abort.signal)
-      .then((source) => {
-        report.current.timings["document"] = performance.now();
-        return loadBuffers(id, source, abort.signal);
-      })
-      .then((loaded) => {
-        report.current.timings["fetched"] = performance.now();
-        const nodes = loaded.roadmap?.nodeCount ?? 0;
-        const fresh = defaultOptions(nodes);
+    const load = async () => {
+      const source = await getScene(id, opened, abort.signal);
+      timings["document"] = performance.now();
+      const loaded = await loadBuffers(id, source, abort.signal);
+      if (!live()) return;
+      timings["fetched"] = performance.now();
+      if (!again) {
+        const fresh = defaultOptions(loaded.roadmap?.nodeCount ?? 0);
         setOptions(fresh);
         setSelection({ kind: "scene" });
-        setPathValidity(null);
-        setRoadmapValidity(null);
-        viewer.setRoadmapStyle({
-          nodeShape: fresh.nodeShape,
-          nodeSize: fresh.nodeSize,
-        });
-        viewer.load(loaded);
-        report.current.timings["built"] = performance.now();
-        setScene(loaded);
-        report.current.bufferBytes = loaded.bytes;
-        return loaded;
-      })
-      .then(async (loaded) => {
-        const doc = loaded.document;
-        if (doc.queries.length > 0)
-          viewer.setQueryMarkers(await queryMarkers(id, loaded.files.env, doc));
-        if (doc.path !== null && !doc.path.link_poses) {
-          const validity = await getPathValidity(id, loaded.files);
-          setPathValidity(validity);
-          viewer.setPathValidity(validity);
-        }
-      })
+        viewer.setRoadmapStyle({ nodeShape: fresh.nodeShape, nodeSize: fresh.nodeSize });
+      }
+      setPathValidity(null);
+      setRoadmapValidity(null);
+      viewer.load(loaded, { keepCamera: again });
+      shownKey.current = openedKey;
+      timings["built"] = performance.now();
+      setScene(loaded);
+      report.current.bufferBytes = loaded.bytes;
+      const doc = loaded.document;
+      if (doc.queries.length > 0) {
+        const markers = await queryMarkers(id, loaded.files.env, doc);
+        if (live()) viewer.setQueryMarkers(markers);
+      }
+      if (doc.path !== null && !doc.path.link_poses) {
+        const validity = await getPathValidity(id, loaded.files, abort.signal);
+        if (!live()) return;
+        setPathValidity(validity);
+        viewer.setPathValidity(validity);
+      }
+    };
+    load()
       .catch((e: unknown) => {
-        if (abort.signal.aborted) return;
+        if (!live()) return;
         setError(message(e));
         report.current.error = message(e);
       })
-      .finally(() => setLoading(false));
+      .finally(() => live() && setLoading(false));
     return () => abort.abort();
   }, [viewer, id, openedKey, version]);
 
@@ -190,8 +194,8 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       setPlaying(state.playing);
     };
     viewer.onPick = (pick: Pick) => {
-      if (pick === null) return;
-      if (pick.kind === "node") setSelection({ kind: "node", row: pick.row });
+      if (pick === null) setSelection({ kind: "scene" });
+      else if (pick.kind === "node") setSelection({ kind: "node", row: pick.row });
       else if (pick.kind === "edge") setSelection({ kind: "edge", row: pick.row });
       else setSelection({ kind: "body", index: pick.index });
     };
@@ -242,17 +246,23 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
     } else viewer.select(null);
   }, [viewer, scene, selection]);
 
+  // The scene a check was asked for: its answers are dropped if another opened meanwhile.
+  const current = useRef<LoadedScene | null>(null);
+  current.current = scene;
   const checkCollisions = useCallback(async () => {
     if (viewer === null || scene === null) return;
+    const still = () => current.current === scene;
     setChecking(true);
     try {
       if (scene.roadmap !== null) {
         const validity = await getRoadmapValidity(id, scene.files);
+        if (!still()) return;
         setRoadmapValidity(validity);
         viewer.setRoadmapValidity(validity);
       }
       if (scene.document.path !== null && !scene.document.path.link_poses) {
         const validity = await getPathValidity(id, scene.files);
+        if (!still()) return;
         setPathValidity(validity);
         viewer.setPathValidity(validity);
       }
@@ -276,7 +286,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       watchWorkspace(id, (event) => {
         if (event.kind !== "files_changed") return;
         void listFiles(id).then(setFiles, () => undefined);
-        const changed = (event.payload["files"] as { path: string }[] | undefined) ?? [];
+        const changed = (event.payload as EventPayload<"files_changed">).files;
         if (changed.some((f) => shown.current.includes(f.path))) setVersion((v) => v + 1);
       }),
     [id],
@@ -392,7 +402,6 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       <CSpaceDialog
         opened={dialog === "cspace"}
         onClose={() => setDialog(null)}
-        viewer={viewer}
         scene={scene}
         palette={palette}
         options={options}

@@ -3,7 +3,7 @@ import {
   DEFAULT_COLORING,
   GOAL_COLOR,
   START_COLOR,
-  WAYPOINT_COLORS,
+  WAYPOINT_COLOR,
 } from "../scene/colors";
 import type { ViewOptions } from "./viewState";
 
@@ -34,7 +34,7 @@ export function defaultOptions(nodes: number): ViewOptions {
     bounds: "file",
     bodyColoring: "file",
     startColor: START_COLOR,
-    waypointColor: WAYPOINT_COLORS[0]!,
+    waypointColor: WAYPOINT_COLOR,
     goalColor: GOAL_COLOR,
   };
 }

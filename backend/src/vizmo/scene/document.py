@@ -103,6 +103,13 @@ class SceneRoadmap(BaseModel):
     path_nodes: list[int] = Field(
         description="Sorted rows of the nodes the path stands on; empty without a path."
     )
+    path_sequence: list[int] = Field(
+        description="The rows of the nodes the path stands on in the path's order (a node "
+        "held for several frames once); empty without a path."
+    )
+    path_edges: list[int] = Field(
+        description="Rows of the roadmap buffer's edge pairs the path runs along, in its order."
+    )
 
 
 class ScenePath(BaseModel):
@@ -222,34 +229,60 @@ NODE_MATCH = 1e-6
 """How close a path frame must be to a roadmap node to count as passing through it."""
 
 
-def path_node_rows(roadmap: Roadmap, path: Path) -> np.ndarray:
-    """The roadmap rows the path used: by the node ids it names, or, for path files that
-    name none (PMPL's ``.path`` cannot), the nodes whose configurations the path passes
-    through: a PRM path runs from node to node, interpolated between."""
+def path_node_sequence(roadmap: Roadmap, path: Path) -> np.ndarray:
+    """The roadmap rows the path stands on, in the path's order (a node held for several
+    frames once): by the node ids it names, or, for path files that name none (PMPL's
+    ``.path`` cannot), the nodes whose configurations the path passes through: a PRM path
+    runs from node to node, interpolated between."""
+    none = np.zeros(0, np.int64)
     ids = path.node_ids.get(roadmap.robot) if path.node_ids else None
+    if roadmap.node_count == 0:
+        return none
     if ids is not None:
-        return np.flatnonzero(np.isin(roadmap.ids, ids[ids >= 0]))
-    frames = path.configs.get(roadmap.robot)
-    if frames is None or len(frames) == 0 or roadmap.node_count == 0:
+        order = np.argsort(roadmap.ids, kind="stable")
+        at = np.minimum(np.searchsorted(roadmap.ids[order], ids), roadmap.node_count - 1)
+        found = (ids >= 0) & (roadmap.ids[order][at] == ids)
+        rows: np.ndarray = order[at][found]
+    else:
+        frames = path.configs.get(roadmap.robot)
+        if frames is None or len(frames) == 0 or frames.shape[1] != roadmap.configs.shape[1]:
+            return none
+        distance, near = cKDTree(roadmap.configs).query(frames, distance_upper_bound=NODE_MATCH)
+        rows = np.asarray(near)[np.isfinite(distance)]
+    if len(rows) == 0:
+        return none
+    keep = np.concatenate([[True], rows[1:] != rows[:-1]])
+    return np.asarray(rows[keep], np.int64)
+
+
+def path_edge_rows(roadmap: Roadmap, sequence: np.ndarray) -> np.ndarray:
+    """Rows of the connected pairs (``Roadmap.undirected_edges`` order, as the roadmap
+    buffer's) between consecutive nodes of a path's node sequence, in path order; a step
+    between nodes that no edge joins is left out."""
+    pairs = roadmap.undirected_edges()
+    if len(sequence) < 2 or len(pairs) == 0:
         return np.zeros(0, np.int64)
-    if frames.shape[1] != roadmap.configs.shape[1]:
-        return np.zeros(0, np.int64)
-    distance, rows = cKDTree(roadmap.configs).query(frames, distance_upper_bound=NODE_MATCH)
-    matched: np.ndarray = np.asarray(rows)[np.isfinite(distance)]
-    return np.unique(matched)
+    steps = np.sort(np.stack([sequence[:-1], sequence[1:]], axis=1), axis=1)
+    n = roadmap.node_count
+    keys = pairs[:, 0] * n + pairs[:, 1]
+    wanted = steps[:, 0] * n + steps[:, 1]
+    at = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
+    return np.asarray(at[keys[at] == wanted], np.int64)
 
 
 def _scene_roadmap(roadmap: Roadmap, path: Path | None) -> SceneRoadmap:
     components = components_by_size(roadmap)
     sizes = np.bincount(components) if len(components) else np.zeros(0, np.int64)
-    rows = np.zeros(0, np.int64) if path is None else path_node_rows(roadmap, path)
+    sequence = np.zeros(0, np.int64) if path is None else path_node_sequence(roadmap, path)
     return SceneRoadmap(
         robot=roadmap.robot,
         nodes=roadmap.node_count,
         edges=roadmap.edge_count,
         components=len(sizes),
         component_sizes=sizes.tolist(),
-        path_nodes=rows.tolist(),
+        path_nodes=np.unique(sequence).tolist(),
+        path_sequence=sequence.tolist(),
+        path_edges=path_edge_rows(roadmap, sequence).tolist(),
     )
 
 
