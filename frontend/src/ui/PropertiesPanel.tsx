@@ -25,6 +25,7 @@ import {
 } from "../api/workspace";
 import type { RenderMode } from "../scene/bodies";
 import { hexToRgb, rgbToHex, type RGB } from "../scene/colors";
+import { waypointLabel } from "../scene/queries";
 import type { NodeShape } from "../scene/roadmap";
 import type { BoundsMode, Viewer } from "../scene/viewer";
 import { formatConfiguration, formatNumber, row } from "./format";
@@ -105,6 +106,27 @@ function OptionSwitch({
   );
 }
 
+type Color = {
+  [K in keyof ViewOptions]: ViewOptions[K] extends RGB ? K : never;
+}[keyof ViewOptions];
+
+/** A color field for one of the colors of the view options. */
+function OptionColor({
+  label,
+  name,
+  options,
+  onChange,
+}: {
+  label: string;
+  name: Color;
+  options: ViewOptions;
+  onChange: (patch: Partial<ViewOptions>) => void;
+}) {
+  return (
+    <ColorField label={label} value={options[name]} onChange={(rgb) => onChange({ [name]: rgb })} />
+  );
+}
+
 const RENDER_MODES: RenderMode[] = ["solid", "wire", "hidden"];
 
 function BodyModes({ viewer, bodies }: { viewer: Viewer | null; bodies: number[] }) {
@@ -179,11 +201,7 @@ export const PropertiesPanel = memo(function PropertiesPanel(props: Props) {
             ]}
             onChange={(v) => v && onChange({ bodyColoring: v as "file" | "colormap" })}
           />
-          <ColorField
-            label="Background"
-            value={options.background}
-            onChange={(background) => onChange({ background })}
-          />
+          <OptionColor label="Background" name="background" options={options} onChange={onChange} />
           <OptionSwitch label="Text labels" name="showHud" options={options} onChange={onChange} />
         </Stack>
       );
@@ -260,16 +278,13 @@ export const PropertiesPanel = memo(function PropertiesPanel(props: Props) {
             value={options.ghostEvery}
             onChange={(v) => typeof v === "number" && v >= 1 && onChange({ ghostEvery: v })}
           />
-          <ColorField
+          <OptionColor
             label="Gradient from"
-            value={options.ghostFrom}
-            onChange={(ghostFrom) => onChange({ ghostFrom })}
+            name="ghostFrom"
+            options={options}
+            onChange={onChange}
           />
-          <ColorField
-            label="Gradient to"
-            value={options.ghostTo}
-            onChange={(ghostTo) => onChange({ ghostTo })}
-          />
+          <OptionColor label="Gradient to" name="ghostTo" options={options} onChange={onChange} />
         </Stack>
       );
     case "query": {
@@ -281,7 +296,7 @@ export const PropertiesPanel = memo(function PropertiesPanel(props: Props) {
             <Rows
               key={robot}
               rows={waypoints.map((w, i): [string, ReactNode] => [
-                `robot ${robot} ${i === 0 ? "S" : i === waypoints.length - 1 ? "G" : `W${i}`}`,
+                `robot ${robot} ${waypointLabel(0, i, waypoints.length, 1)}`,
                 formatConfiguration(w),
               ])}
             />
@@ -292,21 +307,14 @@ export const PropertiesPanel = memo(function PropertiesPanel(props: Props) {
             options={options}
             onChange={onChange}
           />
-          <ColorField
-            label="Start"
-            value={options.startColor}
-            onChange={(startColor) => onChange({ startColor })}
-          />
-          <ColorField
+          <OptionColor label="Start" name="startColor" options={options} onChange={onChange} />
+          <OptionColor
             label="Waypoints"
-            value={options.waypointColor}
-            onChange={(waypointColor) => onChange({ waypointColor })}
+            name="waypointColor"
+            options={options}
+            onChange={onChange}
           />
-          <ColorField
-            label="Goal"
-            value={options.goalColor}
-            onChange={(goalColor) => onChange({ goalColor })}
-          />
+          <OptionColor label="Goal" name="goalColor" options={options} onChange={onChange} />
         </Stack>
       );
     }
