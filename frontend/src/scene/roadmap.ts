@@ -563,6 +563,12 @@ export class RoadmapLayer {
     this.edges = this.points = this.boxes = null;
   }
 
+  /** Frees everything, the layer's own box geometry too. */
+  dispose(): void {
+    this.clear();
+    this.boxGeometry.dispose();
+  }
+
   clear(): void {
     this.setSelection(-1, -1);
     for (const child of [...this.overlays.children]) disposeObject(child);

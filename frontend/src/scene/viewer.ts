@@ -745,7 +745,7 @@ export class Viewer {
     this.resizeObserver.disconnect();
     this.rig.dispose();
     this.bodies.clear();
-    this.roadmap.clear();
+    this.roadmap.dispose();
     this.path.clear();
     this.queries.clear();
     this.nodeRobots.clear();
