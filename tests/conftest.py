@@ -7,8 +7,14 @@ import uuid
 from collections.abc import Iterator
 
 import pytest
+from hypothesis import settings
 
 from tests.servers import PostgresServer, RedisServer
+
+# No per-example deadline: the suite shares two cores with browsers and servers, so an
+# example's time says nothing about the code (speed is measured by bench/, not by tests).
+settings.register_profile("vizmo", deadline=None)
+settings.load_profile("vizmo")
 
 
 @pytest.fixture(scope="session")

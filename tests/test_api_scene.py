@@ -21,6 +21,7 @@ from vizmo.collision import CollisionWorld, check_batch, check_edges
 from vizmo.collision.clearance import clearance
 from vizmo.demo.scenes import narrow
 from vizmo.demo.workspaces import demo_workspaces
+from vizmo.formats import graphml as graphml_format
 from vizmo.formats import path as path_format
 from vizmo.formats import query as query_format
 from vizmo.formats import roadmap as roadmap_format
@@ -407,3 +408,24 @@ def test_validity_errors(through: tuple[TestClient, str]) -> None:
     assert "?map=" in error_of(no_map, 422)["message"]
     missing = {"env": "narrow.env", "path": "nope.path"}
     error_of(client.get(f"{base}/scene/path-validity", params=missing), 404)
+
+
+def test_a_roadmap_that_does_not_fit_is_refused_by_every_roadmap_route(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    """A GraphML map is read without the environment: one for a robot the environment lacks,
+    or with configurations of the wrong size, is a 422 naming the misfit, not a crash."""
+    _api, client, workspace = started
+    base = f"{API}/workspaces/{workspace}"
+    start, goal = narrow().queries.queries[0].waypoints[0]
+    misfits = {
+        "robot3.graphml": Roadmap.from_arrays(np.array([0, 1]), np.array([start, goal]), robot=3),
+        "short.graphml": Roadmap.from_arrays(np.array([0, 1]), np.zeros((2, 2))),
+    }
+    files = {name: graphml_format.dumps(roadmap).encode() for name, roadmap in misfits.items()}
+    assert upload(client, workspace, files).status_code == 201
+    for name in files:
+        opened = {"env": "narrow.env", "map": name}
+        for route in ("buffers/roadmap", "buffers/roadmap-validity", "scene"):
+            found = error_of(client.get(f"{base}/{route}", params=opened), 422)
+            assert "fit" in found["message"] or "robot" in found["message"], (name, route)

@@ -8,8 +8,9 @@ import pytest
 
 from vizmo.collision import CollisionWorld
 from vizmo.demo.scenes import arm, narrow
-from vizmo.model import Environment, Path
-from vizmo.scene import body_rows, path_validity, scene_document
+from vizmo.model import Environment, Path, Roadmap
+from vizmo.scene import body_rows, path_validity, roadmap_validity, scene_document
+from vizmo.scene.roadmap_index import RoadmapIndex
 
 
 def two_cubes() -> Environment:
@@ -60,3 +61,25 @@ def test_paths_without_configurations() -> None:
         path_validity(world, Path(link_poses=np.zeros((2, 1, 6))))
     with pytest.raises(ValueError, match=r"moves robots \[3\]"):
         path_validity(world, Path(configs={3: np.zeros((2, 6))}))
+
+
+def test_an_edge_is_checked_through_its_intermediate_configurations() -> None:
+    """Three edges between the same two valid nodes above the plates: straight, through a
+    valid detour, and through a configuration in the upper plate. Only the last is invalid,
+    and the node order of the listing does not matter."""
+    above = [[-6.0, 2.5, 0, 0, 0, 0], [6.0, 2.5, 0, 0, 0, 0], [-6.0, 2.5, 6, 0, 0, 0]]
+    roadmap = Roadmap.from_arrays(
+        np.arange(3),
+        np.array(above),
+        np.array([[0, 1], [2, 0], [1, 2]]),
+        intermediate_offsets=np.array([0, 0, 1, 2]),
+        intermediates=np.array([[-6.0, 2.5, 3, 0, 0, 0], [0.0, 0.75, 0, 0, 0, 0]]),
+    )
+    world = CollisionWorld(narrow().environment)
+    nodes, edges = roadmap_validity(world, roadmap)
+    assert nodes.tolist() == [True, True, True]
+    # pairs in buffer order: (0 1) straight, (0 2) through a free point, (1 2) through a plate
+    assert RoadmapIndex.of(roadmap).pairs.tolist() == [[0, 1], [0, 2], [1, 2]]
+    assert edges.tolist() == [True, True, False]
+    straight = Roadmap.from_arrays(np.arange(3), np.array(above), roadmap.edges)
+    assert roadmap_validity(world, straight)[1].tolist() == [True, True, True]

@@ -18,7 +18,7 @@ fast_passwords = api_support.fast_passwords
 INDEX = b"<!doctype html><title>app</title>"
 RENDER = b"<!doctype html><title>render</title>"
 SCRIPT = b"console.log('vizmo');"
-APP_ROUTES = ["/", "/login", "/workspaces", "/workspaces/0f3a9c", "/navigator"]
+APP_ROUTES = ["/", "/login", "/workspaces", "/workspaces/0f3a9c"]
 
 
 @pytest.fixture
@@ -62,6 +62,7 @@ def test_assets_are_cached_for_good(api: Api) -> None:
     assert error_of(client.get("/assets/missing.js"), 404)
     assert error_of(client.get("/assets/..%2Findex.html"), 404), "nothing outside assets/"
     assert error_of(client.get("/assets/../render.html"), 404)
+    assert error_of(client.get("/assets/a.js%00x"), 404), "a NUL byte is no name"
 
 
 def test_the_api_keeps_its_routes(api: Api) -> None:

@@ -104,3 +104,9 @@ export async function getBuffer(url: string, signal?: AbortSignal): Promise<Arra
   const options: RequestOptions = signal === undefined ? {} : { signal };
   return (await send("GET", url, options)).arrayBuffer();
 }
+
+/** What to tell the user of a failure: an API error with its file and line, else its message. */
+export function errorText(error: unknown): string {
+  if (error instanceof ApiError) return error.where;
+  return error instanceof Error ? error.message : String(error);
+}

@@ -4,7 +4,7 @@
  * resolves with the PNG as a data URL; the server-side snapshot renderer keeps such pages warm.
  * `document.body.dataset.state` says "ready" (waiting), "drawn" or "error".
  */
-import { ApiError } from "../api/http";
+import { errorText } from "../api/http";
 import { loadBuffers, loadScene, type LoadedScene } from "../api/workspace";
 import { BACKGROUND_COLOR, hexToRgb } from "../scene/colors";
 import { installTestHook } from "../scene/testHook";
@@ -88,7 +88,7 @@ async function attempt(request: RenderRequest): Promise<string> {
     error = null;
     return await render(request);
   } catch (e) {
-    error = e instanceof ApiError ? e.where : e instanceof Error ? e.message : String(e);
+    error = errorText(e);
     document.body.dataset["state"] = "error";
     throw new Error(error);
   }
@@ -100,6 +100,6 @@ try {
   const fromUrl = requestFromQuery(location.search);
   if (fromUrl !== null) guarded(fromUrl).catch(() => undefined);
 } catch (e) {
-  error = e instanceof Error ? e.message : String(e);
+  error = errorText(e);
   document.body.dataset["state"] = "error";
 }

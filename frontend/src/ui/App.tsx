@@ -2,7 +2,7 @@
 import { Alert, Center, Loader } from "@mantine/core";
 import { useCallback, useEffect, useState } from "react";
 import type { Me } from "@vizmo/shared-schema";
-import { ApiError } from "../api/http";
+import { ApiError, errorText } from "../api/http";
 import { me } from "../api/workspace";
 import { LoginPage } from "./LoginPage";
 import { navigate, useRoute } from "./navigation";
@@ -18,7 +18,7 @@ export function App() {
     me().then(setUser, (error: unknown) => {
       // 401: not logged in; anything else: the server could not say who we are.
       if (error instanceof ApiError && error.status === 401) setUser(null);
-      else setFailure(error instanceof Error ? error.message : String(error));
+      else setFailure(errorText(error));
     });
   }, []);
 

@@ -10,7 +10,7 @@ import {
 } from "@mantine/core";
 import { useState, type FormEvent } from "react";
 import type { Me } from "@vizmo/shared-schema";
-import { ApiError } from "../api/http";
+import { errorText } from "../api/http";
 import { login } from "../api/workspace";
 
 export function LoginPage({
@@ -32,7 +32,7 @@ export function LoginPage({
     try {
       onLoggedIn(await login({ username, password }), next);
     } catch (e) {
-      setError(e instanceof ApiError ? e.message : String(e));
+      setError(errorText(e));
     } finally {
       setBusy(false);
     }

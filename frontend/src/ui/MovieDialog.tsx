@@ -1,5 +1,6 @@
 /** A movie of the path animation: every frame (or every k-th) rendered offscreen in turn and
  * encoded in the browser (WebCodecs), as MP4 or WebM. */
+import { errorText } from "../api/http";
 import {
   Alert,
   Button,
@@ -86,7 +87,7 @@ export function MovieDialog({ opened, onClose, viewer, frames, name, onRecorded 
       onRecorded({ frames: count, bytes: blob.size, type: blob.type });
       downloadBlob(blob, movieFileName(name.replace(/\.[^.]*$/, ""), format));
     } catch (e) {
-      if (!controller.signal.aborted) setError(e instanceof Error ? e.message : String(e));
+      if (!controller.signal.aborted) setError(errorText(e));
     } finally {
       abort.current = null;
       setProgress(null);

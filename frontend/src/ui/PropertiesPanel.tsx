@@ -1,4 +1,5 @@
 /** Properties of what the tree, the view or the plot selected. */
+import { errorText } from "../api/http";
 import {
   Button,
   ColorInput,
@@ -477,7 +478,7 @@ function useLoaded<T>(load: () => Promise<T>, key: unknown[]): [T | null, string
     setError(null);
     load().then(
       (v) => live && setValue(v),
-      (e: unknown) => live && setError(e instanceof Error ? e.message : String(e)),
+      (e: unknown) => live && setError(errorText(e)),
     );
     return () => {
       live = false;
@@ -559,7 +560,7 @@ function EdgeProperties({
       viewer.playFrames(await getEdgeFrames(workspace, scene.files, edge));
       played.current = true;
     } catch (e) {
-      setFailed(e instanceof Error ? e.message : String(e));
+      setFailed(errorText(e));
     } finally {
       setAnimating(false);
     }

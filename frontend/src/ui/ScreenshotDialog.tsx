@@ -1,4 +1,5 @@
 /** A PNG of the view, or of a region dragged on it, at a chosen resolution. */
+import { errorText } from "../api/http";
 import { Alert, Button, Group, Modal, NumberInput, Stack, Text } from "@mantine/core";
 import { useState } from "react";
 import { downloadBlob, type Region } from "../scene/capture";
@@ -75,7 +76,7 @@ export function ScreenshotDialog({ opened, onClose, viewer }: Props) {
       const h = region ? Math.max(1, Math.round((width * region.height) / region.width)) : height;
       downloadBlob(await viewer.screenshot(width, h, region), "vizmo-snapshot.png");
     } catch (e) {
-      setError(e instanceof Error ? e.message : String(e));
+      setError(errorText(e));
     } finally {
       setBusy(false);
     }

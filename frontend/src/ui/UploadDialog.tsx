@@ -1,7 +1,7 @@
 /** Upload files or a whole folder (paths inside it kept) with a progress bar. */
 import { Alert, Button, FileButton, Group, Modal, Progress, Stack, Text } from "@mantine/core";
 import { useRef, useState } from "react";
-import { ApiError } from "../api/http";
+import { errorText } from "../api/http";
 import { uploadFiles } from "../api/workspace";
 
 interface Props {
@@ -27,7 +27,7 @@ export function UploadDialog({ opened, onClose, workspace, onUploaded }: Props) 
       setResult(`Uploaded ${saved.length} file${saved.length === 1 ? "" : "s"}.`);
       onUploaded();
     } catch (e) {
-      setError(e instanceof ApiError ? e.where : String(e));
+      setError(errorText(e));
     } finally {
       setProgress(null);
     }

@@ -4,7 +4,7 @@ import { Alert, Anchor, Group, Loader, Text } from "@mantine/core";
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
 import type { EventPayload, FileRevision, Workspace } from "@vizmo/shared-schema";
 import type { RoadmapValidityBuffer } from "../api/buffers";
-import { ApiError } from "../api/http";
+import { errorText } from "../api/http";
 import {
   getPathValidity,
   getRoadmapValidity,
@@ -40,9 +40,6 @@ import { UploadDialog } from "./UploadDialog";
 import { useViewer } from "./useViewer";
 import type { TreeSelection, ViewOptions } from "./viewState";
 
-const message = (e: unknown): string =>
-  e instanceof ApiError ? e.where : e instanceof Error ? e.message : String(e);
-
 export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   const [ref, viewer] = useViewer();
   const [workspace, setWorkspace] = useState<Workspace | null>(null);
@@ -75,8 +72,8 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   );
 
   useEffect(() => {
-    getWorkspace(id).then(setWorkspace, (e: unknown) => setError(message(e)));
-    listFiles(id).then(setFiles, (e: unknown) => setError(message(e)));
+    getWorkspace(id).then(setWorkspace, (e: unknown) => setError(errorText(e)));
+    listFiles(id).then(setFiles, (e: unknown) => setError(errorText(e)));
   }, [id]);
 
   const openedKey = JSON.stringify(opened);
@@ -126,8 +123,8 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
     load()
       .catch((e: unknown) => {
         if (!live()) return;
-        setError(message(e));
-        report.current.error = message(e);
+        setError(errorText(e));
+        report.current.error = errorText(e);
       })
       .finally(() => live() && setLoading(false));
     return () => abort.abort();
@@ -224,7 +221,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
     const robot = scene.document.roadmap!.robot;
     robotPoses(id, scene.files.env, scene.document, robot, values).then(
       (bodies) => live && viewer.setNodeRobots({ rows, bodies }),
-      (e: unknown) => live && setError(message(e)),
+      (e: unknown) => live && setError(errorText(e)),
     );
     return () => {
       live = false;
@@ -267,7 +264,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
         viewer.setPathValidity(validity);
       }
     } catch (e) {
-      setError(message(e));
+      setError(errorText(e));
     } finally {
       setChecking(false);
     }
@@ -293,7 +290,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   );
 
   const reloadFiles = useCallback(
-    () => listFiles(id).then(setFiles, (e: unknown) => setError(message(e))),
+    () => listFiles(id).then(setFiles, (e: unknown) => setError(errorText(e))),
     [id],
   );
   const paths = useMemo(() => files.filter((f) => !f.deleted).map((f) => f.path), [files]);

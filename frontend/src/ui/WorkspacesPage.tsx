@@ -13,7 +13,7 @@ import {
 } from "@mantine/core";
 import { useEffect, useState, type FormEvent } from "react";
 import type { Me, Workspace } from "@vizmo/shared-schema";
-import { ApiError } from "../api/http";
+import { errorText } from "../api/http";
 import { createWorkspace, listWorkspaces, logout } from "../api/workspace";
 import { navigate } from "./navigation";
 
@@ -34,7 +34,7 @@ export function WorkspacesPage({ me, onLoggedOut }: { me: Me; onLoggedOut: () =>
       setName("");
       navigate({ page: "workspace", id: made.id, opened: {} });
     } catch (e) {
-      setError(e instanceof ApiError ? e.message : String(e));
+      setError(errorText(e));
     }
   };
 

@@ -17,7 +17,7 @@ from starlette.routing import BaseRoute, Route
 
 from .problems import ApiError, not_found
 
-APP_ROUTES = ("/", "/login", "/workspaces", "/workspaces/{workspace_id}", "/navigator")
+APP_ROUTES = ("/", "/login", "/workspaces", "/workspaces/{workspace_id}")
 INDEX = "index.html"
 RENDER = "render.html"
 PAGE_CACHE = "no-cache"
@@ -58,7 +58,10 @@ def routes(folder: Path) -> list[BaseRoute]:
         built()
         name = request.path_params["name"]
         assets = (folder / "assets").resolve()
-        file = (assets / name).resolve()
+        try:
+            file = (assets / name).resolve()
+        except (ValueError, OSError):  # a NUL byte, a name too long
+            raise not_found(f"no asset {name!r}") from None
         if not file.is_relative_to(assets) or not file.is_file():
             raise not_found(f"no asset {name!r}")
         return FileResponse(file, headers={"Cache-Control": ASSET_CACHE})

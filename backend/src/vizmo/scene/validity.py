@@ -21,6 +21,7 @@ from vizmo.model.sequences import Path
 from vizmo.scene.buffers import encode_roadmap_validity
 from vizmo.scene.document import multibody_names
 from vizmo.scene.positions import check_path_robots, robot_frames
+from vizmo.scene.roadmap_index import RoadmapIndex
 
 
 class PathValidity(BaseModel):
@@ -84,23 +85,51 @@ def path_validity(
     return PathValidity(frames=frames, valid=valid, colliding=colliding, invalid=valid.count(False))
 
 
-def roadmap_validity(world: CollisionWorld, roadmap: Roadmap) -> tuple[BoolArray, BoolArray]:
-    """(N,) validity of the nodes and (E,) of the edges, in the order of
-    ``roadmap.undirected_edges()`` (the roadmap buffer's). Only the edges between two valid
-    nodes go to the local planner; the others are invalid. The other robots take no part."""
+def roadmap_validity(
+    world: CollisionWorld, roadmap: Roadmap, index: RoadmapIndex | None = None
+) -> tuple[BoolArray, BoolArray]:
+    """(N,) validity of the nodes and (E,) of the edges, in the order of the roadmap
+    buffer's pairs. An edge runs from its first node through its intermediate configurations
+    (as the viewer draws it and the robot moves along it) to its second: each stretch goes to
+    the local planner, and the edge is valid when all of them are. Only the edges between
+    two valid nodes are checked; the others are invalid. The other robots take no part."""
+    index = RoadmapIndex.of(roadmap) if index is None else index
     robot, configs = roadmap.robot, roadmap.configs
     nodes = check_batch(world, {robot: configs}, names=False).valid
-    pairs = roadmap.undirected_edges()
+    pairs = index.pairs
     edges: BoolArray = nodes[pairs[:, 0]] & nodes[pairs[:, 1]]
     open_edges = np.flatnonzero(edges)
     if len(open_edges):
-        starts, goals = pairs[open_edges, 0], pairs[open_edges, 1]
-        edges[open_edges] = check_edges(
-            world, {robot: configs[starts]}, {robot: configs[goals]}
-        ).valid
+        points, stretches = _edge_points(roadmap, index, open_edges)
+        ends = np.cumsum(stretches + 1)
+        last = np.zeros(len(points), bool)
+        last[ends - 1] = True  # the second node of a pair: no stretch starts there
+        starts, goals = points[~last], points[np.roll(~last, 1)]
+        valid = check_edges(world, {robot: starts}, {robot: goals}).valid
+        edges[open_edges] = np.logical_and.reduceat(valid, np.cumsum(stretches) - stretches)
     return nodes, edges
 
 
-def roadmap_validity_buffer(world: CollisionWorld, roadmap: Roadmap) -> bytes:
+def _edge_points(
+    roadmap: Roadmap, index: RoadmapIndex, pairs: np.ndarray
+) -> tuple[FloatArray, np.ndarray]:
+    """The configurations each of the pairs runs through, pair after pair (first node,
+    intermediates, second node), and (len(pairs),) its stretch count (intermediates + 1)."""
+    rows, counts = index.intermediate_rows(roadmap, pairs)
+    sizes = counts + 2
+    begins = np.cumsum(sizes) - sizes
+    points = np.empty((int(sizes.sum()), roadmap.dof_count))
+    points[begins] = roadmap.configs[index.pairs[pairs, 0]]
+    points[begins + sizes - 1] = roadmap.configs[index.pairs[pairs, 1]]
+    inner = np.repeat(begins + 1, counts) + (
+        np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    )
+    points[inner] = roadmap.intermediates[rows]
+    return points, counts + 1
+
+
+def roadmap_validity_buffer(
+    world: CollisionWorld, roadmap: Roadmap, index: RoadmapIndex | None = None
+) -> bytes:
     """The ``roadmap_validity`` buffer of a roadmap (see :func:`roadmap_validity`)."""
-    return encode_roadmap_validity(*roadmap_validity(world, roadmap))
+    return encode_roadmap_validity(*roadmap_validity(world, roadmap, index))

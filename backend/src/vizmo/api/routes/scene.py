@@ -164,15 +164,24 @@ def _buffer_url(workspace_id: str, kind: str, files: SceneFiles, *names: str, **
     return f"/api/v1/workspaces/{workspace_id}/buffers/{kind}?{urlencode(params)}"
 
 
-def _binary(request: Request, scene: _Scene, kind: str, build: Callable[[], bytes]) -> Response:
+def _binary(
+    request: Request,
+    scene: _Scene,
+    kind: str,
+    build: Callable[[], bytes],
+    *,
+    keep: bool = True,
+) -> Response:
+    """The buffer with an ETag of its files' revisions; ``keep``: cached once built (not for
+    the many small ones, such as one edge's frames, which would push the parsed files out
+    of the shared cache)."""
     names = json.dumps([kind, scene.found.fingerprint, scene.files.model_dump()], sort_keys=True)
     etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
     headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=headers)
-    return Response(
-        scene.cached(kind, build), media_type="application/octet-stream", headers=headers
-    )
+    data = scene.cached(kind, build) if keep else build()
+    return Response(data, media_type="application/octet-stream", headers=headers)
 
 
 def _load(services: Services, workspace_id: str, opened: Opened) -> _Scene:
@@ -277,7 +286,14 @@ def roadmap_positions_buffer(
 ) -> Response:
     scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
     environment = scene.env.environment
-    return _binary(request, scene, "roadmap", lambda: roadmap_buffer(environment, roadmap))
+
+    def build() -> bytes:
+        try:
+            return roadmap_buffer(environment, roadmap)
+        except ValueError as error:
+            raise _unfit(error) from None
+
+    return _binary(request, scene, "roadmap", build)
 
 
 @router.get(
@@ -308,7 +324,7 @@ def roadmap_validity_of(
     def build() -> bytes:
         try:
             with env.lock:
-                return roadmap_validity_buffer(env.world, roadmap)
+                return roadmap_validity_buffer(env.world, roadmap, scene.roadmap_index(roadmap))
         except ValueError as error:
             raise _unfit(error) from None
 
@@ -364,7 +380,7 @@ def edge_frames_buffer(
         except ValueError as error:
             raise _unfit(error) from None
 
-    return _binary(request, scene, f"edge-frames:{row}", build)
+    return _binary(request, scene, f"edge-frames:{row}", build, keep=False)
 
 
 @router.get(
