@@ -426,12 +426,25 @@ def test_the_cspace_plot_shares_the_selection(
     page.get_by_role("button", name="C-space").click()
     page.wait_for_function("() => window.__vizmoTest().cspace?.drawnEdges === 6")
     box = settled_box(page, page.locator("[data-testid=cspace-plot]"))
-    (x, y) = scene_report(page, nodes=[5])["cspace"]["nodesOnPlot"][0]
-    page.mouse.click(box["x"] + x, box["y"] + y)
-    page.wait_for_function(
-        "() => { const s = window.__vizmoTest().selection;"
-        " return s?.kind === 'node' && s.row === 5; }"
-    )
+    # The plot fits its view to the canvas once the dialog has its size: wait for that too.
+    place = None
+    for _ in range(50):
+        now = scene_report(page, nodes=[5])["cspace"]["nodesOnPlot"][0]
+        if now == place:
+            break
+        place = now
+        page.wait_for_timeout(100)
+    assert place is not None
+    page.mouse.click(box["x"] + place[0], box["y"] + place[1])
+    try:
+        page.wait_for_function(
+            "() => { const s = window.__vizmoTest().selection;"
+            " return s?.kind === 'node' && s.row === 5; }"
+        )
+    except Exception as error:
+        report = scene_report(page, nodes=[5])
+        seen = {"selection": report["selection"], "cspace": report["cspace"], "box": box}
+        raise AssertionError(f"the click on node 5 of the plot selected nothing: {seen}") from error
 
 
 def test_edges_run_through_their_intermediate_configurations(

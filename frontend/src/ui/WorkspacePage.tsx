@@ -24,6 +24,7 @@ import { installTestHook, type TestReport } from "../scene/testHook";
 import type { Pick, ViewStats } from "../scene/viewer";
 import { CSpaceDialog } from "./CSpaceDialog";
 import { defaultOptions } from "./defaults";
+import { row } from "./format";
 import { Hud } from "./Hud";
 import { MovieDialog } from "./MovieDialog";
 import { navigate } from "./navigation";
@@ -217,7 +218,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
     let live = true;
     const { configs, dofs } = scene.roadmapConfigs;
     const rows = sampleRows(visibleNodeIndex(scene.roadmap.components, options.visibleComponents));
-    const values = rows.map((r) => Array.from(configs.subarray(r * dofs, (r + 1) * dofs)));
+    const values = rows.map((r) => Array.from(row(configs, dofs, r)));
     const robot = scene.document.roadmap!.robot;
     robotPoses(id, scene.files.env, scene.document, robot, values).then(
       (bodies) => live && viewer.setNodeRobots({ rows, bodies }),

@@ -26,6 +26,22 @@ from vizmo.model.environment import Environment, MultiBody
 BOUNDARY = "boundary"
 
 
+def multibody_names(environment: Environment) -> list[str]:
+    """The name of each multibody, in environment order: ``robot/{k}`` (k among the robots)
+    or ``obstacle/{k}`` (k among the obstacles); bodies are named from it by
+    :func:`body_name`."""
+    robots = obstacles = 0
+    names = []
+    for multibody in environment.multibodies:
+        if multibody.is_robot:
+            names.append(f"robot/{robots}")
+            robots += 1
+        else:
+            names.append(f"obstacle/{obstacles}")
+            obstacles += 1
+    return names
+
+
 def body_name(multibody_name: str, multibody: MultiBody, body: int) -> str:
     return f"{multibody_name}/{body}" if len(multibody.bodies) > 1 else multibody_name
 
@@ -167,25 +183,24 @@ class CollisionWorld:
     def __init__(self, environment: Environment, *, self_collision: bool = True) -> None:
         self.environment = environment
         cache = GeometryCache(environment.meshes)
-        robots = [m for m in environment.multibodies if m.is_robot]
-        obstacles = [m for m in environment.multibodies if not m.is_robot]
-        self.robots = [
-            Mover.build(f"robot/{k}", m, cache, self_collision) for k, m in enumerate(robots)
-        ]
+        named = list(zip(multibody_names(environment), environment.multibodies, strict=True))
+        robots = [(name, m) for name, m in named if m.is_robot]
+        obstacles = [(name, m) for name, m in named if not m.is_robot]
+        self.robots = [Mover.build(name, m, cache, self_collision) for name, m in robots]
         self.moving = {
-            k: Mover.build(f"obstacle/{k}", m, cache, False)
-            for k, m in enumerate(obstacles)
+            k: Mover.build(name, m, cache, False)
+            for k, (name, m) in enumerate(obstacles)
             if m.moving
         }
         parts: list[tuple[str, BodyGeometry, FloatArray]] = []
-        for k, m in enumerate(obstacles):
+        for name, m in obstacles:
             if m.moving:
                 continue
             rest = KinematicTree(m).rest_transforms()[0]
             for b, body in enumerate(m.bodies):
                 geometry = cache.get(body)
                 if geometry is not None:
-                    parts.append((body_name(f"obstacle/{k}", m, b), geometry, rest[b]))
+                    parts.append((body_name(name, m, b), geometry, rest[b]))
         reach = [float(np.abs(g.vertices).max()) for g in cache.built.values() if g is not None]
         reach += [float(np.abs(m[:3, 3]).max()) for _, _, m in parts]
         if environment.boundary is not None:

@@ -27,7 +27,6 @@ from vizmo.scene.document import (
     SceneQuery,
     SceneRoadmap,
     current_configurations,
-    multibody_names,
     scene_document,
 )
 from vizmo.scene.edge_motion import MAX_FRAMES, edge_motion, edge_waypoints
@@ -103,7 +102,6 @@ __all__ = [
     "encode_roadmap_validity",
     "encode_with_layout",
     "matrix_poses",
-    "multibody_names",
     "node_info",
     "node_positions",
     "path_buffer",

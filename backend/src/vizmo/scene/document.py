@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import BaseModel, Field
 from scipy.spatial import cKDTree
 
-from vizmo.collision.world import body_name
+from vizmo.collision.world import body_name, multibody_names
 from vizmo.kinematics.forward import KinematicTree, geometry_transforms, recentring_offsets
 from vizmo.model.arrays import FloatArray
 from vizmo.model.dofs import Dof, DofKind, dof_layout
@@ -159,21 +159,6 @@ def current_configurations(
         layout = dof_layout(multibody, environment.boundary)
         out[robot] = rest_configuration(layout) if found is None else np.array(found[0])
     return out
-
-
-def multibody_names(environment: Environment) -> list[str]:
-    """The collision-world name of each multibody, in environment order: ``robot/{k}`` (k
-    among the robots) or ``obstacle/{k}`` (k among the obstacles)."""
-    robots = obstacles = 0
-    names = []
-    for multibody in environment.multibodies:
-        if multibody.is_robot:
-            names.append(f"robot/{robots}")
-            robots += 1
-        else:
-            names.append(f"obstacle/{obstacles}")
-            obstacles += 1
-    return names
 
 
 def _bound(value: float) -> float | None:

@@ -13,13 +13,12 @@ from pydantic import BaseModel, Field
 
 from vizmo.collision import BOUNDARY, CollisionWorld, check_batch, check_edges
 from vizmo.collision.boxes import BoolArray
-from vizmo.collision.world import body_name
+from vizmo.collision.world import body_name, multibody_names
 from vizmo.model.arrays import FloatArray
 from vizmo.model.environment import Environment
 from vizmo.model.roadmap import Roadmap
 from vizmo.model.sequences import Path
 from vizmo.scene.buffers import encode_roadmap_validity
-from vizmo.scene.document import multibody_names
 from vizmo.scene.positions import check_path_robots, robot_frames
 from vizmo.scene.roadmap_index import RoadmapIndex
 

@@ -171,16 +171,21 @@ def _binary(
     build: Callable[[], bytes],
     *,
     keep: bool = True,
+    misfit: str = "these files",
 ) -> Response:
     """The buffer with an ETag of its files' revisions; ``keep``: cached once built (not for
     the many small ones, such as one edge's frames, which would push the parsed files out
-    of the shared cache)."""
+    of the shared cache). A ``ValueError`` of ``build`` is a 422: ``misfit`` does not fit
+    the environment."""
     names = json.dumps([kind, scene.found.fingerprint, scene.files.model_dump()], sort_keys=True)
     etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
     headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=headers)
-    data = scene.cached(kind, build) if keep else build()
+    try:
+        data = scene.cached(kind, build) if keep else build()
+    except ValueError as error:
+        raise ApiError(422, "invalid", f"{misfit} does not fit the environment: {error}") from None
     return Response(data, media_type="application/octet-stream", headers=headers)
 
 
@@ -247,8 +252,8 @@ def _roadmap_scene(
     return scene, roadmap
 
 
-def _unfit(error: ValueError) -> ApiError:
-    return ApiError(422, "invalid", f"the roadmap does not fit the environment: {error}")
+ROADMAP = "the roadmap"
+"""What does not fit when a roadmap buffer cannot be built (see ``_binary``)."""
 
 
 def _picked(roadmap: Roadmap, index: RoadmapIndex, what: Literal["node", "edge"], row: int) -> None:
@@ -287,13 +292,9 @@ def roadmap_positions_buffer(
     scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
     environment = scene.env.environment
 
-    def build() -> bytes:
-        try:
-            return roadmap_buffer(environment, roadmap)
-        except ValueError as error:
-            raise _unfit(error) from None
-
-    return _binary(request, scene, "roadmap", build)
+    return _binary(
+        request, scene, "roadmap", lambda: roadmap_buffer(environment, roadmap), misfit=ROADMAP
+    )
 
 
 @router.get(
@@ -322,13 +323,10 @@ def roadmap_validity_of(
     env = scene.env
 
     def build() -> bytes:
-        try:
-            with env.lock:
-                return roadmap_validity_buffer(env.world, roadmap, scene.roadmap_index(roadmap))
-        except ValueError as error:
-            raise _unfit(error) from None
+        with env.lock:
+            return roadmap_validity_buffer(env.world, roadmap, scene.roadmap_index(roadmap))
 
-    return _binary(request, scene, "roadmap-validity", build)
+    return _binary(request, scene, "roadmap-validity", build, misfit=ROADMAP)
 
 
 @router.get(
@@ -344,13 +342,9 @@ def roadmap_intermediates_of(
     environment = scene.env.environment
 
     def build() -> bytes:
-        try:
-            index = scene.roadmap_index(roadmap)
-            return roadmap_intermediates_buffer(environment, roadmap, index)
-        except ValueError as error:
-            raise _unfit(error) from None
+        return roadmap_intermediates_buffer(environment, roadmap, scene.roadmap_index(roadmap))
 
-    return _binary(request, scene, "roadmap-intermediates", build)
+    return _binary(request, scene, "roadmap-intermediates", build, misfit=ROADMAP)
 
 
 @router.get(
@@ -370,15 +364,12 @@ def edge_frames_buffer(
     env = scene.env
 
     def build() -> bytes:
-        try:
-            with env.lock:
-                motion = edge_motion(env.world, roadmap, index, row)
-            rest = current_configurations(
-                env.environment, queries=scene.queries(), roadmap=roadmap, path=scene.path()
-            )
-            return path_buffer(env.environment, motion, rest=rest)
-        except ValueError as error:
-            raise _unfit(error) from None
+        with env.lock:
+            motion = edge_motion(env.world, roadmap, index, row)
+        rest = current_configurations(
+            env.environment, queries=scene.queries(), roadmap=roadmap, path=scene.path()
+        )
+        return path_buffer(env.environment, motion, rest=rest)
 
     return _binary(request, scene, f"edge-frames:{row}", build, keep=False)
 
@@ -402,14 +393,9 @@ def path_frames_buffer(
         rest = current_configurations(
             environment, queries=scene.queries(), roadmap=scene.roadmap(), path=robot_path
         )
-        try:
-            return path_buffer(environment, robot_path, rest=rest)
-        except ValueError as error:
-            raise ApiError(
-                422, "invalid", f"the path does not fit the environment: {error}"
-            ) from None
+        return path_buffer(environment, robot_path, rest=rest)
 
-    return _binary(request, scene, "path", build)
+    return _binary(request, scene, "path", build, misfit="the path")
 
 
 @router.get(
