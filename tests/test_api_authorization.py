@@ -391,6 +391,98 @@ WORKSPACE_ROUTES = [
     ),
 ]
 
+QUERY = SCENE["query"]
+EDIT = {"id": "e1", "env": ENV, "file": QUERY, "edit": {"op": "remove_query", "index": 0}}
+"""An edit of the scene's query file (a draft of it)."""
+
+
+def _scene_in(target: Target) -> None:
+    """The scene's files in a fresh workspace (the shared one has them already)."""
+    if _fresh(target):
+        scene = {f"scene/{name}": content for name, content in scene_files().items()}
+        assert upload(target.world.client(OWNER), target.workspace, scene).status_code == 201
+
+
+def _with_scene(call: Maker) -> Maker:
+    def made(client: TestClient, target: Target) -> httpx2.Response:
+        _scene_in(target)
+        return call(client, target)
+
+    return made
+
+
+def _discard(client: TestClient, target: Target) -> httpx2.Response:
+    _scene_in(target)
+    if _fresh(target):  # an allowed call: there is a draft to discard
+        made = target.world.client(OWNER).post(f"{target.base}/edits", json=EDIT)
+        assert made.status_code == 200, made.text
+    response: httpx2.Response = client.post(f"{target.base}/edits/discard", params={"path": QUERY})
+    return response
+
+
+EDIT_ROUTES = [
+    Route(
+        "GET",
+        f"{W}/scene/path-frame",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/scene/path-frame", params={**SCENE, "frame": 0}),
+    ),
+    Route(
+        "GET",
+        f"{W}/scene/environment",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/scene/environment", params={"env": ENV}),
+    ),
+    Route(
+        "POST",
+        f"{W}/scene/path-validity",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.post(f"{t.base}/scene/path-validity", json=SCENE),
+    ),
+    Route(
+        "POST",
+        f"{W}/check-text",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.post(
+            f"{t.base}/check-text", json={"path": QUERY, "text": "0 0 0 0 0 0 0\n", "env": ENV}
+        ),
+    ),
+    Route(
+        "GET",
+        f"{W}/edits",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/edits", params={"path": QUERY}),
+    ),
+    Route(
+        "POST",
+        f"{W}/edits",
+        Role.EDITOR,
+        200,
+        _with_scene(lambda c, t: c.post(f"{t.base}/edits", json=EDIT)),
+        mutates=True,
+    ),
+    Route(
+        "POST",
+        f"{W}/edits/save",
+        Role.EDITOR,
+        200,
+        _with_scene(
+            lambda c, t: c.post(
+                f"{t.base}/edits/save", json={"path": QUERY, "env": ENV, "revision": 1}
+            )
+        ),
+        mutates=True,
+    ),
+    Route("POST", f"{W}/edits/discard", Role.EDITOR, 204, _discard, mutates=True),
+]
+"""The mutating ones get a workspace of their own for each allowed call, with the scene."""
+WORKSPACE_ROUTES += EDIT_ROUTES
+
 JOB = {
     "env": ENV,
     "query": SCENE["query"],
@@ -583,7 +675,8 @@ def test_websocket_route(api: Api) -> None:
         with connect(world.client(caller), url) as socket:
             hello = receive(socket)
             assert hello["type"] == "hello" and hello["role"] == role.value, hello
-            socket.send_json({"type": "scene_edit", "edit": {"move": caller}})
+            request = {**EDIT, "id": caller, "edit": {"op": "set_boundary", "boundary": None}}
+            socket.send_json({"type": "scene_edit", "edit": {**request, "file": ENV}})
             if role == Role.VIEWER:
                 error, _ = receive_until(socket, lambda m: m["type"] == "error")
                 assert error["error"] == "forbidden", error
@@ -593,10 +686,8 @@ def test_websocket_route(api: Api) -> None:
                 event, skipped = receive_until(
                     socket, lambda m: m["type"] == "event" and m["kind"] == "scene_edit"
                 )
-                assert event["payload"] == {
-                    "edit": {"move": caller},
-                    "connection": hello["connection"],
-                }
+                assert event["payload"]["id"] == caller
+                assert event["payload"]["connection"] == hello["connection"]
                 assert event["actor"] == caller
                 assert all(m["type"] == "event" for m in skipped), skipped
     events = world.client(OWNER).get(f"{API}/workspaces/{world.shared}/events").json()

@@ -100,8 +100,9 @@ def test_buffers_decode_to_the_domain_buffers(
     assert fetched.headers["content-type"] == "application/octet-stream"
     assert fetched.content == roadmap_buffer(environment, roadmap)
     assert decode_roadmap(fetched.content)[1].tolist() == [[0, 1]]
-    configs = decode_roadmap_configs(client.get(buffers["roadmap_configs"]).content)
+    configs, ids = decode_roadmap_configs(client.get(buffers["roadmap_configs"]).content)
     np.testing.assert_allclose(configs, roadmap.configs, rtol=1e-6)
+    assert ids.tolist() == roadmap.ids.tolist()
     frames = client.get(buffers["path"]).content
     assert frames == path_buffer(environment, path)
     assert decode_path_frames(frames).shape == (2, 3, 7)

@@ -18,6 +18,8 @@ from tests.api_support import (
     receive_until,
     upload,
 )
+from vizmo.formats import env as env_format
+from vizmo.model import Environment
 
 database_url = api_support.database_url
 fast_passwords = api_support.fast_passwords
@@ -70,7 +72,7 @@ def test_hello_presence_files_and_scene_edits(room) -> None:
 
             saved = alice.put(
                 f"{API}/workspaces/{workspace}/files/env/a.env",
-                content=b"content",
+                content=env_format.dumps(Environment()).encode(),
                 params={"message": "first save"},
                 headers={"If-None-Match": "*"},
             )
@@ -83,10 +85,15 @@ def test_hello_presence_files_and_scene_edits(room) -> None:
             }
             assert changed["id"] > both["id"]
 
-            edit = {"op": "move", "body": "robot/0", "to": [1, 2, 3]}
-            second.send_json({"type": "scene_edit", "edit": edit})
+            box = {"shape": "box", "ranges": [[0, 1], [0, 1], [0, 1]]}
+            edit = {"op": "set_boundary", "boundary": box}
+            request = {"id": "b1", "env": "env/a.env", "file": "env/a.env", "edit": edit}
+            second.send_json({"type": "scene_edit", "edit": request})
             arrived_edit, skipped = receive_until(first, is_event("scene_edit"))
-            assert arrived_edit["payload"] == {"edit": edit, "connection": hello_b["connection"]}
+            payload = arrived_edit["payload"]
+            assert payload["connection"] == hello_b["connection"] and payload["id"] == "b1"
+            assert payload["edit"]["boundary"]["ranges"] == box["ranges"]
+            assert payload["inverse"] == {"op": "set_boundary", "boundary": None}
             assert arrived_edit["actor"] == "bob"
             assert [m["kind"] for m in skipped] == ["files_changed"]
             own, _ = receive_until(second, is_event("scene_edit"))
@@ -141,7 +148,9 @@ def test_viewers_cannot_edit_the_scene(api: Api, room) -> None:
     api.add_member(alice, workspace, "vera", "viewer")
     with connect(viewer, f"/ws/workspaces/{workspace}") as socket:
         assert receive(socket)["role"] == "viewer"
-        socket.send_json({"type": "scene_edit", "edit": {"op": "move"}})
+        edit = {"op": "set_boundary", "boundary": None}
+        request = {"id": "v1", "env": "a.env", "file": "a.env", "edit": edit}
+        socket.send_json({"type": "scene_edit", "edit": request})
         error, _ = receive_until(socket, lambda m: m["type"] == "error")
         assert error["error"] == "forbidden"
         socket.send_json({"type": "ping"})
@@ -178,3 +187,21 @@ def test_token_in_the_query(api: Api, room) -> None:
     with connect(api.anonymous(), f"/ws/workspaces/{workspace}?token={token}") as socket:
         hello = receive(socket)
         assert hello["type"] == "hello" and hello["role"] == "editor"
+
+
+def test_selections_reach_the_others(room) -> None:
+    workspace, alice, bob = room
+    url = f"/ws/workspaces/{workspace}"
+    with connect(alice, url) as first, connect(bob, url) as second:
+        receive(first)
+        hello_b = receive(second)
+        second.send_json({"type": "select", "selection": {"kind": "node", "id": 7}})
+        seen, _ = receive_until(first, is_event("selection"))
+        assert seen["actor"] == "bob"
+        assert seen["payload"] == {
+            "connection": hello_b["connection"],
+            "selection": {"kind": "node", "id": 7},
+        }
+        second.send_json({"type": "select", "selection": {"big": "x" * 3000}})
+        error, _ = receive_until(second, lambda m: m["type"] == "error")
+        assert error["message"] == "selection: too large"

@@ -253,6 +253,7 @@ def solid_cases() -> list[tuple[str, trimesh.Trimesh]]:
             trimesh.creation.box((1, 2, 1.2)).apply_translation((-0.3, 0.5, 0)),
         ]
     )
+    assert isinstance(overlapping, trimesh.Trimesh)
     flipped = trimesh.creation.icosphere(2)
     faces = flipped.faces.copy()
     faces[0] = faces[0][::-1]

@@ -49,7 +49,7 @@ def encoded_samples() -> dict[str, tuple[bytes, dict[str, np.ndarray]]]:
     """Per kind: a buffer and the arrays that went into it."""
     mesh = box_mesh(1.0, 2.0, 3.0)
     positions, edges, components = sample_roadmap(6, 9)
-    configs = RNG.normal(size=(6, 4))
+    configs, node_ids = RNG.normal(size=(6, 4)), RNG.permutation(6) * 10
     poses = RNG.normal(size=(3, 2, 7))
     node_valid, edge_valid = RNG.integers(0, 2, size=6), RNG.integers(0, 2, size=9)
     points, segments, segment_edges = RNG.normal(size=(4, 3)), edges[:5] + 4, edges[:5, 0]
@@ -59,7 +59,10 @@ def encoded_samples() -> dict[str, tuple[bytes, dict[str, np.ndarray]]]:
             encode_roadmap(positions, edges, components),
             {"positions": positions, "edges": edges, "components": components},
         ),
-        "roadmap_configs": (encode_roadmap_configs(configs), {"configs": configs}),
+        "roadmap_configs": (
+            encode_roadmap_configs(configs, node_ids),
+            {"configs": configs, "ids": node_ids},
+        ),
         "path_frames": (encode_path_frames(poses), {"poses": poses}),
         "roadmap_validity": (
             encode_roadmap_validity(node_valid, edge_valid),
@@ -158,9 +161,9 @@ def test_typed_round_trips() -> None:
     assert np.array_equal(edges, arrays["edges"])
     assert np.array_equal(components, arrays["components"])
     data, arrays = samples["roadmap_configs"]
-    assert np.array_equal(
-        decode_roadmap_configs(memoryview(data)), arrays["configs"].astype(np.float32)
-    )
+    configs, ids = decode_roadmap_configs(memoryview(data))
+    assert np.array_equal(configs, arrays["configs"].astype(np.float32))
+    assert np.array_equal(ids, arrays["ids"])
     data, arrays = samples["path_frames"]
     assert np.array_equal(decode_path_frames(data), arrays["poses"].astype(np.float32))
     data, arrays = samples["roadmap_validity"]
@@ -181,7 +184,8 @@ def test_empty_buffers_round_trip() -> None:
     )
     assert positions.shape == (0, 3) and edges.shape == (0, 2) and components.shape == (0,)
     assert decode_path_frames(encode_path_frames(np.zeros((0, 4, 7)))).shape == (0, 4, 7)
-    assert decode_roadmap_configs(encode_roadmap_configs(np.zeros((3, 0)))).shape == (3, 0)
+    configs, ids = decode_roadmap_configs(encode_roadmap_configs(np.zeros((3, 0)), [0, 1, 2]))
+    assert configs.shape == (3, 0) and ids.tolist() == [0, 1, 2]
     node_valid, edge_valid = decode_roadmap_validity(encode_roadmap_validity([], []))
     assert node_valid.shape == edge_valid.shape == (0,)
     empty = encode_roadmap_intermediates(
@@ -274,7 +278,9 @@ def test_encode_errors() -> None:
     with pytest.raises(ValueError, match=r"\(T, B, 7\)"):
         encode_path_frames(np.zeros((2, 3, 6)))
     with pytest.raises(ValueError, match=r"\(N, D\)"):
-        encode_roadmap_configs(np.zeros(5))
+        encode_roadmap_configs(np.zeros(5), np.arange(5))
+    with pytest.raises(ValueError, match="must fit in uint32"):
+        encode_roadmap_configs(np.zeros((1, 2)), [-1])
     with pytest.raises(ValueError, match=r"segments must be in \[0, 3\)"):
         encode_roadmap_intermediates([[0, 0, 0]], [[0, 3]], [0], nodes=2)
     with pytest.raises(ValueError, match="S = 1"):

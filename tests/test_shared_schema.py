@@ -21,12 +21,14 @@ from pydantic import BaseModel, TypeAdapter
 
 from vizmo.api import schema_export
 from vizmo.api.app import create_app
+from vizmo.api.drafts import AppliedEdit, EditRequest
 from vizmo.api.messages import (
     CLIENT_MESSAGES,
     EVENT_PAYLOADS,
     SERVER_MESSAGES,
     ChangedFile,
     ClientMessage,
+    DraftDiscarded,
     ErrorMessage,
     EventMessage,
     FilesChanged,
@@ -35,12 +37,14 @@ from vizmo.api.messages import (
     PongMessage,
     PresenceChanged,
     PresentUser,
-    SceneEdit,
     SceneEditMessage,
+    SelectionChanged,
+    SelectMessage,
     ServerMessage,
 )
 from vizmo.api.settings import Settings
 from vizmo.demo.scenes import arm, maze, narrow
+from vizmo.editing import PutNodes, RemoveNodes, SetBoundary
 from vizmo.jobs.records import (
     JobFileRef,
     JobFinished,
@@ -62,7 +66,20 @@ PAYLOADS: dict[str, BaseModel] = {
         message="uploaded",
     ),
     "presence": PresenceChanged(users=USERS),
-    "scene_edit": SceneEdit(edit={"op": "move", "body": 2}, connection="c1"),
+    "scene_edit": AppliedEdit(
+        id="e1",
+        connection="c1",
+        env="a.env",
+        file="a.map",
+        label="add a node",
+        edit=PutNodes(ids=[7], configs=[[0.0, 1.0]]),
+        inverse=RemoveNodes(ids=[7]),
+        revision=2,
+        version=1,
+        invalid_nodes=[7],
+    ),
+    "draft_discarded": DraftDiscarded(path="a.map"),
+    "selection": SelectionChanged(connection="c1", selection={"kind": "node", "id": 7}),
     "job_progress": JobProgressed(
         job_id="j1",
         state=JobState.RUNNING,
@@ -89,7 +106,12 @@ PAYLOADS: dict[str, BaseModel] = {
         files=[JobFileRef(path="a-PRM-7.map", revision=1)],
     ),
 }
-CLIENT: list[BaseModel] = [PingMessage(), SceneEditMessage(edit={"op": "move", "body": 2})]
+EDIT = EditRequest(id="e2", env="a.env", file="a.env", edit=SetBoundary(boundary=None))
+CLIENT: list[BaseModel] = [
+    PingMessage(),
+    SceneEditMessage(edit=EDIT),
+    SelectMessage(selection={"kind": "body", "index": 2}),
+]
 SERVER: list[BaseModel] = [
     HelloMessage(connection="c1", role=Role.EDITOR, last_event=7, users=USERS),
     *(

@@ -366,6 +366,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/check-text": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Read a file's text as it would be saved: errors or counts */
+        post: operations["check_text_api_v1_workspaces__workspace_id__check_text_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/compute/clearance": {
         parameters: {
             query?: never;
@@ -428,6 +445,58 @@ export interface paths {
         put?: never;
         /** Body matrices of configurations (forward kinematics) */
         post: operations["kinematics_api_v1_workspaces__workspace_id__compute_kinematics_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/edits": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The state of files: their revision and unsaved edits */
+        get: operations["get_states_api_v1_workspaces__workspace_id__edits_get"];
+        put?: never;
+        /** Apply an edit to a file's draft (announced as scene_edit) */
+        post: operations["post_edit_api_v1_workspaces__workspace_id__edits_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/edits/discard": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Drop a file's unsaved edits */
+        post: operations["discard_edits_api_v1_workspaces__workspace_id__edits_discard_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/edits/save": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Save a file's unsaved edits as its next revision (409: stale) */
+        post: operations["save_edits_api_v1_workspaces__workspace_id__edits_save_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -660,6 +729,40 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/scene/environment": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The environment's model (?env=), with its unsaved edits: what edits start from */
+        get: operations["get_environment_api_v1_workspaces__workspace_id__scene_environment_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/workspaces/{workspace_id}/scene/path-frame": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The configurations of one path frame (?env=&path=&frame=), to edit it */
+        get: operations["path_frame_api_v1_workspaces__workspace_id__scene_path_frame_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/scene/path-validity": {
         parameters: {
             query?: never;
@@ -670,7 +773,8 @@ export interface paths {
         /** Validity of each path frame, with the scene bodies in collision; robots the path does not move stand as in the scene */
         get: operations["path_validity_of_api_v1_workspaces__workspace_id__scene_path_validity_get"];
         put?: never;
-        post?: never;
+        /** Validity of each path frame with some multibodies put in place of the environment's (an obstacle being dragged) */
+        post: operations["overlaid_path_validity_api_v1_workspaces__workspace_id__scene_path_validity_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -715,6 +819,90 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * AppliedEdit
+         * @description Payload of a ``scene_edit`` event: an edit applied to a file's draft.
+         */
+        AppliedEdit: {
+            /**
+             * Connection
+             * @description the WebSocket connection that sent it
+             */
+            connection: string | null;
+            /**
+             * Edit
+             * @description the edit as applied (new ids filled in)
+             */
+            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
+            /** Env */
+            env: string;
+            /** File */
+            file: string;
+            /**
+             * Id
+             * @description the sender's id for the edit
+             */
+            id: string;
+            /**
+             * Invalid Nodes
+             * @description roadmap nodes put where the robot collides
+             */
+            invalid_nodes?: number[];
+            /**
+             * Inverse
+             * @description the edit that undoes it
+             */
+            inverse: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
+            /** Label */
+            label: string;
+            /**
+             * Revision
+             * @description the revision of the file the draft started from
+             */
+            revision: number;
+            /**
+             * Version
+             * @description edits in the draft now
+             */
+            version: number;
+        };
+        /**
+         * BaseMotion
+         * @enum {string}
+         */
+        BaseMotion: "translational" | "rotational";
+        /**
+         * BaseType
+         * @description How a robot body moves on its own (the body is a base), or that it hangs on a joint.
+         * @enum {string}
+         */
+        BaseType: "planar" | "volumetric" | "fixed" | "joint";
+        /**
+         * Batch
+         * @description Several edits of one file as one step (one undo).
+         */
+        "Batch-Input": {
+            /** Edits */
+            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"])[];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "batch";
+        };
+        /**
+         * Batch
+         * @description Several edits of one file as one step (one undo).
+         */
+        "Batch-Output": {
+            /** Edits */
+            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"])[];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "batch";
+        };
         /**
          * BenchmarkCreate
          * @description Start a benchmark job: every configuration of ``runs`` once per seed of ``seeds`` on
@@ -809,6 +997,30 @@ export interface components {
              */
             seeds: number[];
         };
+        /**
+         * Body
+         * @description One rigid body: a mesh file with its colour and placement options.
+         */
+        Body: {
+            base_motion?: components["schemas"]["BaseMotion"] | null;
+            base_type?: components["schemas"]["BaseType"] | null;
+            /** Color */
+            color?: [
+                number,
+                number,
+                number,
+                number
+            ] | null;
+            /** Mass */
+            mass?: number | null;
+            /** Mesh */
+            mesh: string;
+            /** @default com */
+            recenter: components["schemas"]["Recenter"];
+            /** Texture */
+            texture?: string | null;
+            transform?: components["schemas"]["Transform"];
+        };
         /** Body_import_workspace_api_v1_workspaces_import_post */
         Body_import_workspace_api_v1_workspaces_import_post: {
             /**
@@ -844,6 +1056,25 @@ export interface components {
              * @default false
              */
             unpack: boolean;
+        };
+        /**
+         * Boundary
+         * @description The region configurations must stay in: a box of 2 or 3 ranges, or a sphere/circle.
+         */
+        Boundary: {
+            /** Center */
+            center?: number[];
+            /**
+             * Radius
+             * @default 0
+             */
+            radius: number;
+            /** Ranges */
+            ranges?: [
+                number,
+                number
+            ][];
+            shape: components["schemas"]["BoundaryShape"];
         };
         /**
          * BoundaryShape
@@ -934,6 +1165,41 @@ export interface components {
             /** Revision */
             revision: number;
         };
+        /** CheckTextRequest */
+        CheckTextRequest: {
+            /**
+             * Env
+             * @description the environment (or problem) file whose layout a roadmap, path or query is read in; without one the reader infers it from the text
+             */
+            env?: string | null;
+            /**
+             * Path
+             * @description the file the text is for; its extension picks the reader
+             */
+            path: string;
+            /**
+             * Text
+             * @description the file's text as it would be saved
+             */
+            text: string;
+        };
+        /** CheckTextResponse */
+        CheckTextResponse: {
+            /** Errors */
+            errors: components["schemas"]["TextError"][];
+            /**
+             * Ok
+             * @description the text reads without error
+             */
+            ok: boolean;
+            /**
+             * Summary
+             * @description what `vizmo info` says of the text (kind and counts), None if it failed
+             */
+            summary: {
+                [key: string]: unknown;
+            } | null;
+        };
         /** ClearanceResponse */
         ClearanceResponse: {
             /**
@@ -956,7 +1222,7 @@ export interface components {
          * ClientMessage
          * @description A message from the client to the server.
          */
-        ClientMessage: components["schemas"]["PingMessage"] | components["schemas"]["SceneEditMessage"];
+        ClientMessage: components["schemas"]["PingMessage"] | components["schemas"]["SceneEditMessage"] | components["schemas"]["SelectMessage"];
         /** CollisionRequest */
         CollisionRequest: {
             /**
@@ -964,6 +1230,13 @@ export interface components {
              * @description the environment (or problem) file in the workspace
              */
             env: string;
+            /**
+             * Multibodies
+             * @description multibody index -> a multibody in place of the environment's (an obstacle being dragged, say), for this computation only
+             */
+            multibodies?: {
+                [key: string]: components["schemas"]["MultiBody"];
+            };
             /**
              * Names
              * @description name the colliding pairs
@@ -1021,10 +1294,68 @@ export interface components {
             };
         };
         /**
+         * DHParams
+         * @description Denavit-Hartenberg parameters in Craig's convention (thesis eq. 2.1); angles radians.
+         */
+        DHParams: {
+            /**
+             * A
+             * @default 0
+             */
+            a: number;
+            /**
+             * Alpha
+             * @default 0
+             */
+            alpha: number;
+            /**
+             * D
+             * @default 0
+             */
+            d: number;
+            /**
+             * Theta
+             * @default 0
+             */
+            theta: number;
+        };
+        /**
          * DofKind
          * @enum {string}
          */
         DofKind: "position" | "rotation" | "joint";
+        /**
+         * DraftDiscarded
+         * @description Payload of a ``draft_discarded`` event: a file's unsaved edits were dropped (or saved
+         *     under another name); it shows as saved again.
+         */
+        DraftDiscarded: {
+            /** Path */
+            path: string;
+        };
+        /**
+         * EdgeRow
+         * @description One directed edge of a roadmap, between node ids.
+         */
+        EdgeRow: {
+            /** Intermediates */
+            intermediates?: number[][];
+            /**
+             * Planner
+             * @description the local planner's index (legacy maps)
+             * @default -1
+             */
+            planner: number;
+            /** Source */
+            source: number;
+            /** Target */
+            target: number;
+            /**
+             * Weight
+             * @description null: the distance between the two configurations
+             */
+            weight?: number | null;
+        };
         /** EdgesRequest */
         EdgesRequest: {
             /** Env */
@@ -1065,10 +1396,67 @@ export interface components {
             valid: boolean[];
         };
         /**
+         * EditRequest
+         * @description An edit of one file of the scene a client shows.
+         */
+        EditRequest: {
+            /** Edit */
+            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"];
+            /**
+             * Env
+             * @description the environment of the scene (others are read against it)
+             */
+            env: string;
+            /**
+             * File
+             * @description the file edited
+             */
+            file: string;
+            /**
+             * Id
+             * @description the client's id for it
+             */
+            id: string;
+            /**
+             * Label
+             * @description what the user did, in words
+             * @default
+             */
+            label: string;
+        };
+        /**
+         * Environment
+         * @description Everything that stands in a planning problem: boundary and multibodies.
+         *
+         *     ``meshes`` holds the loaded geometry keyed by the names the bodies use, and
+         *     ``folder`` where those names resolve; neither takes part in equality.
+         */
+        Environment: {
+            boundary?: components["schemas"]["Boundary"] | null;
+            /** Multibodies */
+            multibodies?: components["schemas"]["MultiBody"][];
+            /** Resolutions */
+            resolutions?: {
+                [key: string]: number;
+            };
+        };
+        /**
+         * EnvironmentVariant
+         * @description Which era's syntax an environment file was written in (see formats.md).
+         * @enum {string}
+         */
+        EnvironmentVariant: "current" | "2013" | "plum" | "openppl";
+        /**
          * ErrorMessage
          * @description Server -> client: a message that could not be taken (the connection stays open).
          */
         ErrorMessage: {
+            /**
+             * Edit Id
+             * @description the id of the edit refused
+             * @default null
+             */
+            edit_id: string | null;
             /** Error */
             error: string;
             /** Message */
@@ -1134,11 +1522,13 @@ export interface components {
          * @description Event kind -> the model of its payload (the payload of an event message of that kind).
          */
         EventPayloads: {
+            draft_discarded: components["schemas"]["DraftDiscarded"];
             files_changed: components["schemas"]["FilesChanged"];
             job_finished: components["schemas"]["JobFinished"];
             job_progress: components["schemas"]["JobProgressed"];
             presence: components["schemas"]["PresenceChanged"];
-            scene_edit: components["schemas"]["SceneEdit"];
+            scene_edit: components["schemas"]["AppliedEdit"];
+            selection: components["schemas"]["SelectionChanged"];
         };
         /** FileRevision */
         FileOut: {
@@ -1167,6 +1557,29 @@ export interface components {
             sha256: string | null;
             /** Size */
             size: number;
+        };
+        /**
+         * FileState
+         * @description A file as a scene shows it: saved, or with unsaved edits.
+         */
+        FileState: {
+            /**
+             * Edits
+             * @description unsaved edits (0: the file as saved)
+             */
+            edits: number;
+            /** Path */
+            path: string;
+            /**
+             * Revision
+             * @description the saved revision shown, or that the edits start from
+             */
+            revision: number;
+            /**
+             * Stale
+             * @description the file has a newer revision than the edits start from
+             */
+            stale: boolean;
         };
         /**
          * FilesChanged
@@ -1433,6 +1846,34 @@ export interface components {
          * @enum {string}
          */
         JobState: "queued" | "running" | "succeeded" | "failed" | "cancelled";
+        /**
+         * Joint
+         * @description A connection from ``parent`` to ``child`` body (indices within the multibody).
+         *
+         *     The child's frame is ``to_dh * DH(alpha, a, d, theta) * to_child`` in the parent's frame
+         *     (thesis eq. 2.3). A revolute joint's value replaces theta, a prismatic joint's replaces d,
+         *     a spherical joint's two values replace theta and alpha.
+         */
+        Joint: {
+            /** Child */
+            child: number;
+            dh?: components["schemas"]["DHParams"];
+            kind: components["schemas"]["JointKind"];
+            /** Limits */
+            limits?: [
+                number,
+                number
+            ][];
+            /** Parent */
+            parent: number;
+            to_child?: components["schemas"]["Transform"];
+            to_dh?: components["schemas"]["Transform"];
+        };
+        /**
+         * JointKind
+         * @enum {string}
+         */
+        JointKind: "revolute" | "prismatic" | "spherical" | "nonactuated";
         /** KinematicsResponse */
         KinematicsResponse: {
             /**
@@ -1475,16 +1916,138 @@ export interface components {
             role: components["schemas"]["Role"];
         };
         /**
+         * MergeNodes
+         * @description Merge nodes into ``keep``: it takes over their neighbours, and they go.
+         */
+        MergeNodes: {
+            /** Ids */
+            ids: number[];
+            /** Keep */
+            keep: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "merge_nodes";
+        };
+        /**
+         * Mesh
+         * @description A triangle mesh: ``vertices`` (V, 3) float64 and ``faces`` (F, 3) int64, 0-based.
+         */
+        Mesh: {
+            /** Faces */
+            faces: unknown;
+            /** Vertices */
+            vertices: unknown;
+        };
+        /**
+         * MultiBody
+         * @description A robot (active) or an obstacle: a tree of bodies joined by joints.
+         *
+         *     An obstacle is *moving* when ``moving`` is set: it then has a free base like a rigid robot
+         *     and a path can animate it, but it is never planned for.
+         */
+        MultiBody: {
+            /** Adjacencies */
+            adjacencies?: [
+                number,
+                number
+            ][];
+            /** Bodies */
+            bodies: components["schemas"]["Body"][];
+            /** Joints */
+            joints?: components["schemas"]["Joint"][];
+            kind: components["schemas"]["MultiBodyKind"];
+            /** Label */
+            label?: string | null;
+            /**
+             * Moving
+             * @default false
+             */
+            moving: boolean;
+        };
+        /**
          * MultiBodyKind
          * @enum {string}
          */
         MultiBodyKind: "active" | "passive" | "internal" | "surface";
+        /** OverlaidConfigurations */
+        OverlaidConfigurations: {
+            /**
+             * Env
+             * @description the environment (or problem) file in the workspace
+             */
+            env: string;
+            /**
+             * Multibodies
+             * @description multibody index -> a multibody in place of the environment's (an obstacle being dragged, say), for this computation only
+             */
+            multibodies?: {
+                [key: string]: components["schemas"]["MultiBody"];
+            };
+            /**
+             * Obstacles
+             * @description moving obstacle index -> N configurations
+             */
+            obstacles?: {
+                [key: string]: number[][];
+            };
+            /**
+             * Robots
+             * @description robot index -> N configurations (each in the robot's DOF layout)
+             */
+            robots: {
+                [key: string]: number[][];
+            };
+        };
+        /** OverlaidPath */
+        OverlaidPath: {
+            /** Env */
+            env?: string | null;
+            /** Map */
+            map?: string | null;
+            /**
+             * Multibodies
+             * @description multibody index -> a multibody in place of the environment's (an obstacle being dragged), for this check only
+             */
+            multibodies?: {
+                [key: string]: components["schemas"]["MultiBody"];
+            };
+            /** Path */
+            path?: string | null;
+            /** Query */
+            query?: string | null;
+        };
         /** PasswordChange */
         PasswordChange: {
             /** New Password */
             new_password: string;
             /** Old Password */
             old_password: string;
+        };
+        /** PathFrame */
+        PathFrame: {
+            /**
+             * Configs
+             * @description robot index -> its configuration
+             */
+            configs: {
+                [key: string]: number[];
+            };
+            /** Frame */
+            frame: number;
+            /**
+             * Frames
+             * @description frame count of the path
+             */
+            frames: number;
+            /**
+             * Node Ids
+             * @description robot index -> the roadmap node the frame stands on (-1: none)
+             */
+            node_ids: {
+                [key: string]: number;
+            } | null;
         };
         /**
          * PathValidity
@@ -1670,6 +2233,188 @@ export interface components {
             /** Username */
             username: string;
         };
+        /**
+         * PutEdges
+         * @description Add edges. ``both_ways`` null: each pair is listed in both directions when the map
+         *     lists its pairs so (as PRM maps do), else once.
+         */
+        PutEdges: {
+            /** Both Ways */
+            both_ways?: boolean | null;
+            /**
+             * Check
+             * @description refuse edges the local planner finds colliding (undoing a removal: false)
+             * @default true
+             */
+            check: boolean;
+            /** Edges */
+            edges: components["schemas"]["EdgeRow"][];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_edges";
+        };
+        /**
+         * PutFrames
+         * @description Replace the path's frames from ``index`` on, or insert frames before ``index``;
+         *     ``configs`` gives rows for every robot the path moves.
+         */
+        PutFrames: {
+            /** Configs */
+            configs: {
+                [key: string]: number[][];
+            };
+            /** Index */
+            index: number;
+            /**
+             * Insert
+             * @default false
+             */
+            insert: boolean;
+            /**
+             * Node Ids
+             * @description the roadmap nodes the frames stand on (-1: none)
+             */
+            node_ids?: {
+                [key: string]: number[];
+            } | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_frames";
+        };
+        /**
+         * PutMultibody
+         * @description Replace multibody ``index`` of the environment (moving, recoloring or rescaling an
+         *     obstacle, say), or insert one there (``insert``: adding an obstacle or a built robot).
+         */
+        PutMultibody: {
+            /** Index */
+            index: number;
+            /**
+             * Insert
+             * @default false
+             */
+            insert: boolean;
+            multibody: components["schemas"]["MultiBody"];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_multibody";
+        };
+        /**
+         * PutNodes
+         * @description Set the configurations of roadmap nodes: those with an existing id move, the others
+         *     are added. ``ids`` null: new nodes, numbered after the largest id.
+         */
+        PutNodes: {
+            /** Configs */
+            configs: number[][];
+            /** Ids */
+            ids?: number[] | null;
+            /**
+             * Info
+             * @description legacy maps: the InfoCfg integers of each node
+             */
+            info?: number[][] | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_nodes";
+        };
+        /**
+         * PutQuery
+         * @description Replace query ``index`` (its waypoints per robot, start first) or insert one there.
+         */
+        PutQuery: {
+            /** Index */
+            index: number;
+            /**
+             * Insert
+             * @default false
+             */
+            insert: boolean;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_query";
+            /** Waypoints */
+            waypoints: {
+                [key: string]: number[][];
+            };
+        };
+        /**
+         * Recenter
+         * @description What the environment's ``-a(...)`` option does to a mesh before its transform.
+         * @enum {string}
+         */
+        Recenter: "com" | "surface" | "none";
+        /**
+         * RemoveEdges
+         * @description Delete every edge between each pair of node ids, in either direction.
+         */
+        RemoveEdges: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "remove_edges";
+            /** Pairs */
+            pairs: [
+                number,
+                number
+            ][];
+        };
+        /** RemoveFrames */
+        RemoveFrames: {
+            /** Count */
+            count: number;
+            /** Index */
+            index: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "remove_frames";
+        };
+        /** RemoveMultibody */
+        RemoveMultibody: {
+            /** Index */
+            index: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "remove_multibody";
+        };
+        /**
+         * RemoveNodes
+         * @description Delete roadmap nodes and every edge that touches them.
+         */
+        RemoveNodes: {
+            /** Ids */
+            ids: number[];
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "remove_nodes";
+        };
+        /** RemoveQuery */
+        RemoveQuery: {
+            /** Index */
+            index: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "remove_query";
+        };
         /** RestoreRequest */
         RestoreRequest: {
             /**
@@ -1792,6 +2537,46 @@ export interface components {
             schema: {
                 [key: string]: unknown;
             };
+        };
+        /** SaveRequest */
+        SaveRequest: {
+            /**
+             * Components
+             * @description a roadmap's connected components to write (numbered by decreasing size, as the scene shows them) into save_as; the roadmap itself keeps its edits
+             */
+            components?: number[] | null;
+            /**
+             * Env
+             * @description the environment a roadmap, path or query is written for
+             */
+            env?: string | null;
+            /**
+             * Message
+             * @default
+             */
+            message: string;
+            /**
+             * Path
+             * @description the file whose draft (or content) to save
+             */
+            path: string;
+            /**
+             * Revision
+             * @description the revision the client's edits are based on
+             */
+            revision: number;
+            /**
+             * Save As
+             * @description a new file to write instead (its extension picks the format)
+             */
+            save_as?: string | null;
+            /**
+             * Variant
+             * @description the format's current syntax, or the file's own variant
+             * @default own
+             * @enum {string}
+             */
+            variant: "current" | "own";
         };
         /**
          * SceneBody
@@ -1954,31 +2739,12 @@ export interface components {
             upper: number | null;
         };
         /**
-         * SceneEdit
-         * @description Payload of a ``scene_edit`` event: an edit applied to the shared scene by one client,
-         *     for the others to apply (the editing commands define ``edit``).
-         */
-        SceneEdit: {
-            /**
-             * Connection
-             * @description the WebSocket connection that sent it, so it can skip it
-             * @default null
-             */
-            connection: string | null;
-            /** Edit */
-            edit: {
-                [key: string]: unknown;
-            };
-        };
-        /**
          * SceneEditMessage
-         * @description Client -> server: apply an edit to the shared scene (editors and owners).
+         * @description Client -> server: apply an edit to a file's draft (editors and owners). It comes back
+         *     to everyone as a ``scene_edit`` event, or to the sender as an ``error`` with its id.
          */
         SceneEditMessage: {
-            /** Edit */
-            edit: {
-                [key: string]: unknown;
-            };
+            edit: components["schemas"]["EditRequest"];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -2113,6 +2879,11 @@ export interface components {
             document: components["schemas"]["SceneDocument"];
             files: components["schemas"]["SceneFiles"];
             /**
+             * States
+             * @description each file shown: revision, unsaved edits
+             */
+            states: components["schemas"]["FileState"][];
+            /**
              * Version
              * @description changes whenever a file of the workspace changes
              */
@@ -2165,10 +2936,71 @@ export interface components {
             robot: number;
         };
         /**
+         * SelectMessage
+         * @description Client -> server: what this connection has selected (any member; shown to the others).
+         */
+        SelectMessage: {
+            /**
+             * Selection
+             * @description small: at most 2,000 characters as JSON
+             */
+            selection: {
+                [key: string]: unknown;
+            };
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            type: "select";
+        };
+        /**
+         * SelectionChanged
+         * @description Payload of a ``selection`` event: what one connection has selected now (the client's
+         *     own description of it, e.g. ``{"kind": "node", "id": 7}``), for the others to show.
+         */
+        SelectionChanged: {
+            /** Connection */
+            connection: string;
+            /** Selection */
+            selection: {
+                [key: string]: unknown;
+            };
+        };
+        /**
          * ServerMessage
          * @description A message from the server to the client.
          */
         ServerMessage: components["schemas"]["HelloMessage"] | components["schemas"]["EventMessage"] | components["schemas"]["ErrorMessage"] | components["schemas"]["PongMessage"];
+        /**
+         * SetBoundary
+         * @description Set the environment's bounding box (or sphere); null removes it.
+         */
+        SetBoundary: {
+            boundary: components["schemas"]["Boundary"] | null;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "set_boundary";
+        };
+        /** TextError */
+        TextError: {
+            /**
+             * Column
+             * @description 1-based column on that line, when the reader knows
+             */
+            column: number | null;
+            /**
+             * Line
+             * @description 1-based line of the text, None for the whole text
+             */
+            line: number | null;
+            /**
+             * Message
+             * @description what is wrong, and what was expected there
+             */
+            message: string;
+        };
         /** TokenCreate */
         TokenCreate: {
             /** Name */
@@ -2216,6 +3048,41 @@ export interface components {
              * @description the token's first characters, to recognize it
              */
             prefix: string;
+        };
+        /**
+         * Transform
+         * @description A rigid placement: ``position`` then a rotation R = Rz(rz) Ry(ry) Rx(rx) (radians).
+         *
+         *     This is the ``x y z rx ry rz`` of the environment files (which give the angles in
+         *     degrees), i.e. fixed-axis rotations about X, then Y, then Z (thesis eq. 5.1).
+         */
+        Transform: {
+            /**
+             * Position
+             * @default [
+             *       0,
+             *       0,
+             *       0
+             *     ]
+             */
+            position: [
+                number,
+                number,
+                number
+            ];
+            /**
+             * Rotation
+             * @default [
+             *       0,
+             *       0,
+             *       0
+             *     ]
+             */
+            rotation: [
+                number,
+                number,
+                number
+            ];
         };
         /** UserCreate */
         UserCreate: {
@@ -3144,6 +4011,41 @@ export interface operations {
             };
         };
     };
+    check_text_api_v1_workspaces__workspace_id__check_text_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["CheckTextRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CheckTextResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     clearance_of_api_v1_workspaces__workspace_id__compute_clearance_post: {
         parameters: {
             query?: never;
@@ -3155,7 +4057,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["Configurations"];
+                "application/json": components["schemas"]["OverlaidConfigurations"];
             };
         };
         responses: {
@@ -3271,6 +4173,140 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["KinematicsResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    get_states_api_v1_workspaces__workspace_id__edits_get: {
+        parameters: {
+            query: {
+                path: string[];
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["FileState"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    post_edit_api_v1_workspaces__workspace_id__edits_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["EditRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AppliedEdit"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    discard_edits_api_v1_workspaces__workspace_id__edits_discard_post: {
+        parameters: {
+            query: {
+                path: string;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    save_edits_api_v1_workspaces__workspace_id__edits_save_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SaveRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["FileOut"];
                 };
             };
             /** @description Validation Error */
@@ -3896,6 +4932,79 @@ export interface operations {
             };
         };
     };
+    get_environment_api_v1_workspaces__workspace_id__scene_environment_get: {
+        parameters: {
+            query?: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Environment"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    path_frame_api_v1_workspaces__workspace_id__scene_path_frame_get: {
+        parameters: {
+            query: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                frame: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PathFrame"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     path_validity_of_api_v1_workspaces__workspace_id__scene_path_validity_get: {
         parameters: {
             query?: {
@@ -3911,6 +5020,41 @@ export interface operations {
             cookie?: never;
         };
         requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PathValidity"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    overlaid_path_validity_api_v1_workspaces__workspace_id__scene_path_validity_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["OverlaidPath"];
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {

@@ -54,12 +54,28 @@ export type ChangedFile = Schemas["ChangedFile"];
 export type FilesChanged = Schemas["FilesChanged"];
 export type PresentUser = Schemas["PresentUser"];
 export type PresenceChanged = Schemas["PresenceChanged"];
-export type SceneEdit = Schemas["SceneEdit"];
+export type AppliedEdit = Schemas["AppliedEdit"];
+export type DraftDiscarded = Schemas["DraftDiscarded"];
 /** Event kind -> its payload model. */
 export type EventPayloads = Schemas["EventPayloads"];
 export type EventKind = keyof EventPayloads;
 /** The payload of an event of one kind, e.g. `EventPayload<"files_changed">`. */
 export type EventPayload<Kind extends EventKind> = EventPayloads[Kind];
+
+// Edits of the scene's files (backend/src/vizmo/editing/edits.py, backend/src/vizmo/api/drafts.py)
+export type EditRequest = Schemas["EditRequest"];
+export type Edit = EditRequest["edit"];
+export type EditOp = Edit["op"];
+/** The edit of one op, e.g. `EditOf<"put_nodes">`. */
+export type EditOf<Op extends EditOp> = Extract<Edit, { op: Op }>;
+export type EdgeRow = Schemas["EdgeRow"];
+export type FileState = Schemas["FileState"];
+export type SaveRequest = Schemas["SaveRequest"];
+export type MultiBody = Schemas["MultiBody"];
+export type Body = Schemas["Body"];
+export type Transform = Schemas["Transform"];
+export type Joint = Schemas["Joint"];
+export type Boundary = Schemas["Boundary"];
 
 // The scene document (backend/src/vizmo/scene/document.py)
 export type SceneDocument = Schemas["SceneDocument"];

@@ -5,6 +5,7 @@ import {
   parseMesh,
   parsePathFrames,
   parseRoadmap,
+  parseRoadmapConfigs,
   parseRoadmapValidity,
   readBuffer,
   type BufferKind,
@@ -48,6 +49,13 @@ describe("buffers", () => {
     );
     expect(Array.from(validity.nodeValid)).toEqual([1, 0]);
     expect(Array.from(validity.edgeValid)).toEqual([0]);
+  });
+
+  it("reads node configurations with their ids", () => {
+    const data = buffer("VZRC", [2, 1], Float32Array.of(0.5, -1), Uint32Array.of(7, 40));
+    const read = parseRoadmapConfigs(data);
+    expect(Array.from(read.configs)).toEqual([0.5, -1]);
+    expect(Array.from(read.ids)).toEqual([7, 40]);
   });
 
   it("refuses the wrong magic, version or size", () => {

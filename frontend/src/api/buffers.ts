@@ -116,6 +116,8 @@ export interface RoadmapConfigsBuffer {
   dofs: number;
   /** (N, D) configuration of each node, radians, in the robot's DOF order. */
   configs: Float32Array;
+  /** (N,) the id of each node in its file: what edits name it by. */
+  ids: Uint32Array;
 }
 
 export function parseRoadmapConfigs(buffer: ArrayBuffer): RoadmapConfigsBuffer {
@@ -124,6 +126,7 @@ export function parseRoadmapConfigs(buffer: ArrayBuffer): RoadmapConfigsBuffer {
     nodeCount: read.counts["N"]!,
     dofs: read.counts["D"]!,
     configs: section(read, "configs", "float32"),
+    ids: section(read, "ids", "uint32"),
   };
 }
 

@@ -1,6 +1,12 @@
-/** The workspace's WebSocket: its events as they happen (files changed, presence, jobs),
- * reconnecting with `?after=<last event>` so that none is missed. */
-import type { EventMessage, ServerMessage } from "@vizmo/shared-schema";
+/** The workspace's WebSocket: its events as they happen (files changed, edits, presence, jobs),
+ * reconnecting with `?after=<last event>` so that none is missed; and the messages the page
+ * sends on it (what the user has selected). */
+import type {
+  ClientMessage,
+  EventMessage,
+  HelloMessage,
+  ServerMessage,
+} from "@vizmo/shared-schema";
 
 const RETRY_MS = [500, 1000, 2000, 5000];
 
@@ -11,11 +17,19 @@ export function socketUrl(workspace: string, after: number | null, origin: strin
   return url.toString();
 }
 
-/** Calls `onEvent` for each event of the workspace until the returned function is called. */
+export interface WorkspaceWatch {
+  /** Sends a message if the socket is open; whether it was sent. */
+  send: (message: ClientMessage) => boolean;
+  close: () => void;
+}
+
+/** Calls `onEvent` for each event of the workspace (and `onHello` on each connection) until
+ * `close` is called. */
 export function watchWorkspace(
   workspace: string,
   onEvent: (event: EventMessage) => void,
-): () => void {
+  onHello: (hello: HelloMessage) => void = () => undefined,
+): WorkspaceWatch {
   let socket: WebSocket | null = null;
   let last: number | null = null;
   let attempt = 0;
@@ -27,7 +41,10 @@ export function watchWorkspace(
     socket.onmessage = (message) => {
       const data = JSON.parse(String(message.data)) as ServerMessage;
       attempt = 0;
-      if (data.type === "hello" && last === null) last = data.last_event;
+      if (data.type === "hello") {
+        if (last === null) last = data.last_event;
+        onHello(data);
+      }
       if (data.type === "event") {
         last = data.id;
         onEvent(data);
@@ -40,9 +57,16 @@ export function watchWorkspace(
     };
   };
   connect();
-  return () => {
-    closed = true;
-    window.clearTimeout(timer);
-    socket?.close();
+  return {
+    send(message) {
+      if (socket?.readyState !== WebSocket.OPEN) return false;
+      socket.send(JSON.stringify(message));
+      return true;
+    },
+    close() {
+      closed = true;
+      window.clearTimeout(timer);
+      socket?.close();
+    },
   };
 }

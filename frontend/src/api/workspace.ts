@@ -1,6 +1,7 @@
 /** The REST calls the viewer makes, typed by the shared schema. */
 import type {
   FileRevision,
+  FileState,
   LoginRequest,
   Me,
   Schema,
@@ -105,6 +106,8 @@ export const kinematics = (
 export interface LoadedScene {
   workspace: string;
   files: SceneFiles;
+  /** Each file shown: its revision and unsaved edits. */
+  states: FileState[];
   version: string;
   document: SceneDocument;
   meshes: Map<string, MeshBuffer>;
@@ -120,7 +123,7 @@ export interface LoadedScene {
 /** A scene's document with the URLs of its buffers: from the scene route, or posted to the
  * render page (where buffer URLs may be `data:` URLs). */
 export type SceneSource = Pick<SceneResponse, "document" | "buffers"> &
-  Partial<Pick<SceneResponse, "files" | "version">>;
+  Partial<Pick<SceneResponse, "files" | "version" | "states">>;
 
 export async function loadBuffers(
   workspace: string,
@@ -150,6 +153,7 @@ export async function loadBuffers(
   return {
     workspace,
     files: source.files ?? { env: "" },
+    states: source.states ?? [],
     version: source.version ?? "",
     document: source.document,
     meshes: new Map(meshes),

@@ -29,6 +29,8 @@ installTestHook((query) => ({
   movie: null,
   error,
   nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
+  bodyPositions: viewer.bodyPositions(query.bodies ?? []),
+  gizmoAt: viewer.gizmoOnScreen(),
   cspace: null,
 }));
 

@@ -150,6 +150,17 @@ export class BodiesLayer {
     });
   }
 
+  /** Poses some bodies by matrices (16 numbers each, column-major), body index -> matrix. */
+  setMatrices(matrices: ReadonlyMap<number, ArrayLike<number>>): void {
+    const matrix = new THREE.Matrix4();
+    for (const [index, elements] of matrices) {
+      const mesh = this.bodies[index]?.mesh;
+      if (mesh === undefined) continue;
+      matrix.fromArray(Array.from(elements));
+      matrix.decompose(mesh.position, mesh.quaternion, mesh.scale);
+    }
+  }
+
   /** The world matrix of each body, current pose. */
   matrixOf(index: number, out: THREE.Matrix4): THREE.Matrix4 {
     const mesh = this.bodies[index]?.mesh;

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { nearestEdge, nearestNode, projectToScreen } from "./picking";
+import { nearestEdge, nearestNode, nodesInRect, projectToScreen } from "./picking";
 
 /** An orthographic view of z = 0: x, y in [-1, 1] map to the 100 x 100 pixel screen. */
 const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
@@ -16,6 +16,14 @@ describe("picking", () => {
     expect(nearestNode(screen, 73, 77, 5)).toBe(2);
     expect(nearestNode(screen, 50, 50, 5)).toBe(-1);
     expect(nearestNode(screen, 73, 77, 5, Uint32Array.of(0, 1))).toBe(-1);
+  });
+
+  it("finds the nodes inside a box dragged either way", () => {
+    expect(nodesInRect(screen, { x: 60, y: 60, width: 30, height: 30 })).toEqual([2]);
+    expect(nodesInRect(screen, { x: 100, y: 100, width: -100, height: -100 })).toEqual([0, 1, 2]);
+    expect(nodesInRect(screen, { x: 0, y: 0, width: 100, height: 100 }, Uint32Array.of(1))).toEqual(
+      [1],
+    );
   });
 
   it("finds the nearest edge by distance to the segment", () => {

@@ -66,6 +66,27 @@ export function nearestNode(
   return best;
 }
 
+/** The nodes (among `rows`, all when null) inside a screen rectangle, by row. */
+export function nodesInRect(
+  screen: ScreenPoints,
+  rect: { x: number; y: number; width: number; height: number },
+  rows: Uint32Array | null = null,
+): number[] {
+  const x0 = Math.min(rect.x, rect.x + rect.width);
+  const x1 = Math.max(rect.x, rect.x + rect.width);
+  const y0 = Math.min(rect.y, rect.y + rect.height);
+  const y1 = Math.max(rect.y, rect.y + rect.height);
+  const out: number[] = [];
+  const n = rows === null ? screen.depth.length : rows.length;
+  for (let k = 0; k < n; k++) {
+    const i = rows === null ? k : rows[k]!;
+    const x = screen.xy[2 * i]!;
+    const y = screen.xy[2 * i + 1]!;
+    if (x >= x0 && x <= x1 && y >= y0 && y <= y1) out.push(i);
+  }
+  return out;
+}
+
 /** The edge (index into the (E, 2) pairs) nearest to (x, y) within `radius` pixels; -1 if none.
  * `shown` (per edge) skips hidden edges when given. */
 export function nearestEdge(

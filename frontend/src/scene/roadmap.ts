@@ -259,7 +259,8 @@ export class RoadmapLayer {
     this.rebuildOverlays();
   }
 
-  setSelection(node: number, edge: number): void {
+  /** Highlights nodes (rows) or one edge (row; -1 for none). */
+  setSelection(nodes: readonly number[], edge: number): void {
     if (this.selection !== null) {
       this.group.remove(this.selection);
       disposeObject(this.selection);
@@ -275,9 +276,9 @@ export class RoadmapLayer {
       );
       lines.renderOrder = 3;
       this.selection = lines;
-    } else if (node >= 0) {
+    } else if (nodes.length > 0) {
       const point = new THREE.Points(
-        indexedGeometry(this.position, Uint32Array.of(node)),
+        indexedGeometry(this.position, Uint32Array.from(nodes)),
         new THREE.PointsMaterial({
           color,
           size: this.style.nodeSize * 3 + 6,
@@ -570,7 +571,7 @@ export class RoadmapLayer {
   }
 
   clear(): void {
-    this.setSelection(-1, -1);
+    this.setSelection([], -1);
     for (const child of [...this.overlays.children]) disposeObject(child);
     this.overlays.clear();
     this.disposeMain();

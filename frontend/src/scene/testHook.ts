@@ -12,6 +12,10 @@ export interface TestReport extends ViewStats {
   error: string | null;
   /** With `{ nodes: [rows] }`: where those roadmap nodes are on the view (CSS pixels). */
   nodesOnScreen: [number, number][];
+  /** With `{ bodies: [indices] }`: where those bodies are (world). */
+  bodyPositions: [number, number, number][];
+  /** Where the gizmo's centre is on the view (CSS pixels), if it is on something. */
+  gizmoAt: [number, number] | null;
   /** The C-space plot while it is open: its counts, and where the asked-for nodes are on it. */
   cspace: {
     nodes: number;
@@ -23,6 +27,7 @@ export interface TestReport extends ViewStats {
 
 export interface TestQuery {
   nodes?: number[];
+  bodies?: number[];
 }
 
 type Source = (query: TestQuery) => TestReport;

@@ -12,6 +12,7 @@ import type { PathFramesBuffer, RoadmapValidityBuffer } from "../api/buffers";
 import type { LoadedScene, PathValidity } from "../api/workspace";
 import { BodiesLayer, type BodyColoring, type RenderMode } from "./bodies";
 import { CameraRig, type CameraState, type PresetView } from "./camera";
+import { Gizmo, type GizmoMode } from "./gizmo";
 import { pixelsToPng, renderToPixels, viewOffset, type Region } from "./capture";
 import {
   BACKGROUND_COLOR,
@@ -31,7 +32,7 @@ import {
 } from "./colors";
 import { NodeRobots, type NodeRobotPoses } from "./nodeRobots";
 import { PathLayer, type GhostStyle } from "./path";
-import { nearestEdge, nearestNode, projectToScreen } from "./picking";
+import { nearestEdge, nearestNode, nodesInRect, projectToScreen } from "./picking";
 import { Player, type PlayerState } from "./player";
 import { QueriesLayer, type QueryColors, type WaypointMarker } from "./queries";
 import { RoadmapLayer, type RoadmapStyle } from "./roadmap";
@@ -79,6 +80,8 @@ export interface ViewStats {
   selection: Pick;
   /** The first components' colors as drawn, "#rrggbb". */
   componentColors: string[];
+  /** Is the transform gizmo on something? */
+  gizmo: boolean;
 }
 
 const PICK_RADIUS = 8;
@@ -132,8 +135,16 @@ export class Viewer {
   /** Frees the warm-up materials (after the first frame of a scene). */
   private dropWarmUp: (() => void) | null = null;
   private selected: Pick = null;
+  readonly gizmo: Gizmo;
+  /** Bodies drawn where an edit puts them (a configuration being edited), over the frame's. */
+  private editPoses: ReadonlyMap<number, ArrayLike<number>> | null = null;
+  /** Bodies in collision where an edit puts them, shown instead of the path's. */
+  private editColliding: ReadonlySet<number> | null = null;
 
-  onPick: ((pick: Pick) => void) | null = null;
+  /** A right click (without a drag) on the view: what is there, and where (CSS pixels). */
+  onContextMenu: ((pick: Pick, x: number, y: number) => void) | null = null;
+  /** A click picked something (`adding`: with Shift, to add it to the selection). */
+  onPick: ((pick: Pick, adding: boolean) => void) | null = null;
   /** Called with the frame shown, the player's state and how many frames it plays. */
   onFrame: ((frame: number, state: PlayerState, frameCount: number) => void) | null = null;
 
@@ -180,11 +191,21 @@ export class Viewer {
     this.scene.add(sun);
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
+    this.gizmo = new Gizmo(this.rig.camera, canvas, this.scene);
+    this.gizmo.controls.addEventListener("change", () => this.requestRender());
+    this.gizmo.controls.addEventListener("dragging-changed", (event) => {
+      this.rig.controls.enabled = !event.value;
+    });
     canvas.addEventListener(
       "pointerdown",
       (e) => (this.pointerDown = { x: e.clientX, y: e.clientY }),
     );
-    canvas.addEventListener("pointerup", (e) => this.clicked(e));
+    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+    canvas.addEventListener("pointermove", (e) => this.dragBox(e, "move"));
+    canvas.addEventListener("pointerup", (e) => {
+      this.dragBox(e, "up");
+      this.clicked(e);
+    });
     this.resize();
     this.dropWarmUp = warmUp(this.renderer, this.scene, this.rig.camera);
     requestAnimationFrame(this.loop);
@@ -192,17 +213,23 @@ export class Viewer {
 
   // -- loading -----------------------------------------------------------------------------
 
-  /** Shows a scene; `keepCamera` keeps the camera where it is (the same files again). */
+  /** Shows a scene; `keepCamera` keeps the camera where it is and playback where it was (the
+   * same files again). */
   load(scene: LoadedScene, { keepCamera = false }: { keepCamera?: boolean } = {}): void {
     this.document = scene.document;
     this.pathValidity = null;
     this.overrides.clear();
+    this.gizmo.detach();
+    this.editPoses = null;
+    this.editColliding = null;
     this.bodies.load(scene.document, scene.meshes);
     this.scenePath = scene.path;
     this.playingOther = false;
     this.path.load(scene.path);
+    // The same files again (after an edit, say): playback goes on where it was.
+    const playing = keepCamera && this.player.frameCount === this.path.frameCount;
     this.player.frameCount = this.path.frameCount;
-    this.player.first();
+    if (!playing) this.player.first();
     const roadmap = scene.roadmap;
     this.palette = componentPalette(
       scene.document.roadmap?.components ?? 0,
@@ -313,12 +340,11 @@ export class Viewer {
     return this.palette;
   }
 
-  select(pick: Pick): void {
+  /** Highlights what is picked, and with it more nodes (rows) of a selection of several. */
+  select(pick: Pick, more: readonly number[] = []): void {
     this.selected = pick;
-    this.roadmap.setSelection(
-      pick?.kind === "node" ? pick.row : -1,
-      pick?.kind === "edge" ? pick.row : -1,
-    );
+    const nodes = pick?.kind === "node" ? [pick.row, ...more] : more;
+    this.roadmap.setSelection(nodes, pick?.kind === "edge" ? pick.row : -1);
     this.requestRender();
   }
 
@@ -361,8 +387,9 @@ export class Viewer {
     if (frames !== null && frames.bodyCount === this.bodies.count) {
       this.bodies.setPoses(frames.poses, this.path.offsetOf(frame));
     }
+    if (this.editPoses !== null) this.bodies.setMatrices(this.editPoses);
     const colliding = (!this.playingOther && this.pathValidity?.colliding[frame]) || [];
-    this.bodies.setColliding(new Set(colliding));
+    this.bodies.setColliding(this.editColliding ?? new Set(colliding));
     if (this.mountedBody >= 0)
       this.rig.follow(this.bodies.matrixOf(this.mountedBody, new THREE.Matrix4()));
     this.onFrame?.(frame, this.player.state, this.player.frameCount);
@@ -521,16 +548,132 @@ export class Viewer {
     this.requestRender();
   }
 
+  // -- editing -----------------------------------------------------------------------------
+
+  /** Draws bodies at given matrices (16 numbers, column-major) over the frame's poses, e.g.
+   * the robot at a configuration being edited; null: as the frame has them. */
+  setEditPoses(poses: ReadonlyMap<number, ArrayLike<number>> | null): void {
+    this.editPoses = poses;
+    this.showFrame();
+  }
+
+  /** Marks the bodies in collision where an edit puts things; null: the path's marks. */
+  setEditColliding(bodies: readonly number[] | null): void {
+    this.editColliding = bodies === null ? null : new Set(bodies);
+    this.showFrame();
+  }
+
+  /** Puts the gizmo on bodies; the drag reports the world motion so far (`change`) and, once
+   * released, all of it (`commit`). */
+  attachGizmo(
+    bodies: readonly number[],
+    mode: GizmoMode,
+    handlers: {
+      axes?: { x: boolean; y: boolean; z: boolean };
+      /** Where the gizmo stands (default: the first body's pose now). */
+      anchor?: THREE.Matrix4;
+      change: (delta: THREE.Matrix4) => void;
+      commit: (delta: THREE.Matrix4) => void;
+    },
+  ): void {
+    const meshes = bodies
+      .map((b) => this.bodies.meshOf(b))
+      .filter((m): m is THREE.Mesh => m !== null);
+    if (meshes.length === 0) {
+      this.detachGizmo();
+      return;
+    }
+    const anchor = handlers.anchor ?? this.bodies.matrixOf(bodies[0]!, new THREE.Matrix4());
+    this.gizmo.attach({ ...handlers, anchor, meshes, mode });
+    this.requestRender();
+  }
+
+  detachGizmo(): void {
+    this.gizmo.detach();
+    this.requestRender();
+  }
+
   // -- picking -----------------------------------------------------------------------------
 
   private clicked(event: PointerEvent): void {
     const down = this.pointerDown;
     this.pointerDown = null;
+    // A press that did not move is a pick, on the gizmo too (a drag of it moves things).
     if (down === null || Math.hypot(event.clientX - down.x, event.clientY - down.y) > 4) return;
     const rect = this.renderer.domElement.getBoundingClientRect();
-    const pick = this.pickAt(event.clientX - rect.left, event.clientY - rect.top);
-    this.select(pick);
-    this.onPick?.(pick);
+    const [x, y] = [event.clientX - rect.left, event.clientY - rect.top];
+    const pick = this.pickAt(x, y);
+    if (event.button === 2) {
+      this.onContextMenu?.(pick, x, y);
+      return;
+    }
+    if (!event.shiftKey) this.select(pick);
+    this.onPick?.(pick, event.shiftKey);
+  }
+
+  private nodesOnView(positions: Float32Array, width: number, height: number) {
+    const camera = this.rig.camera;
+    camera.updateMatrixWorld();
+    const matrix = new THREE.Matrix4().multiplyMatrices(
+      camera.projectionMatrix,
+      camera.matrixWorldInverse,
+    );
+    return projectToScreen(positions, matrix.elements, width, height);
+  }
+
+  /** The roadmap nodes shown inside a rectangle of the view (CSS pixels), by row. */
+  nodesInside(rect: Region): number[] {
+    const data = this.roadmap.data;
+    if (data === null || !this.roadmap.group.visible || !this.roadmap.currentStyle.showNodes)
+      return [];
+    const { width, height } = this.viewSize();
+    return nodesInRect(
+      this.nodesOnView(data.positions, width, height),
+      rect,
+      this.roadmap.shownNodes,
+    );
+  }
+
+  /** Box selection: while on, a drag in the view draws a box (instead of turning the camera)
+   * and reports the nodes inside it. */
+  setBoxSelect(onSelect: ((rows: number[], adding: boolean) => void) | null): void {
+    this.boxSelect = onSelect;
+    this.rig.controls.enabled = onSelect === null;
+  }
+
+  private boxSelect: ((rows: number[], adding: boolean) => void) | null = null;
+  private boxElement: HTMLDivElement | null = null;
+
+  private dragBox(event: PointerEvent, phase: "move" | "up"): void {
+    const down = this.pointerDown;
+    if (this.boxSelect === null || down === null) return;
+    if (phase === "move" ? (event.buttons & 1) === 0 : event.button !== 0) return;
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const box: Region = {
+      x: down.x - rect.left,
+      y: down.y - rect.top,
+      width: event.clientX - down.x,
+      height: event.clientY - down.y,
+    };
+    if (phase === "up") {
+      this.boxElement?.remove();
+      this.boxElement = null;
+      if (Math.abs(box.width) > 4 || Math.abs(box.height) > 4)
+        this.boxSelect(this.nodesInside(box), event.shiftKey);
+      return;
+    }
+    if (this.boxElement === null) {
+      this.boxElement = document.createElement("div");
+      this.boxElement.className = "vizmo-box-select";
+      this.boxElement.dataset["testid"] = "box-select";
+      this.container.appendChild(this.boxElement);
+    }
+    Object.assign(this.boxElement.style, {
+      left: `${Math.min(box.x, box.x + box.width)}px`,
+      top: `${Math.min(box.y, box.y + box.height)}px`,
+      width: `${Math.abs(box.width)}px`,
+      height: `${Math.abs(box.height)}px`,
+    });
   }
 
   /** The roadmap node, else edge, else body under a point of the view (CSS pixels). */
@@ -538,13 +681,7 @@ export class Viewer {
     const data = this.roadmap.data;
     const { width, height } = this.viewSize();
     if (data !== null && this.roadmap.group.visible) {
-      const camera = this.rig.camera;
-      camera.updateMatrixWorld();
-      const matrix = new THREE.Matrix4().multiplyMatrices(
-        camera.projectionMatrix,
-        camera.matrixWorldInverse,
-      );
-      const screen = projectToScreen(data.positions, matrix.elements, width, height);
+      const screen = this.nodesOnView(data.positions, width, height);
       const { showNodes, showEdges } = this.roadmap.currentStyle;
       const node = showNodes ? nearestNode(screen, x, y, PICK_RADIUS, this.roadmap.shownNodes) : -1;
       if (node >= 0) return { kind: "node", row: node };
@@ -723,7 +860,27 @@ export class Viewer {
       componentColors: Array.from({ length: Math.min(this.palette.length / 3, 16) }, (_, c) =>
         rgbToHex([this.palette[3 * c]!, this.palette[3 * c + 1]!, this.palette[3 * c + 2]!]),
       ),
+      gizmo: this.gizmo.attached,
     };
+  }
+
+  /** Where the gizmo's centre is on the view (CSS pixels), for tests that drag it. */
+  gizmoOnScreen(): [number, number] | null {
+    if (!this.gizmo.attached) return null;
+    return this.onScreen(this.gizmo.position(new THREE.Vector3()));
+  }
+
+  /** Where bodies are (their world positions), for tests that watch them move. */
+  bodyPositions(indices: readonly number[]): [number, number, number][] {
+    const m = new THREE.Matrix4();
+    const p = new THREE.Vector3();
+    return indices.map((i) => p.setFromMatrixPosition(this.bodies.matrixOf(i, m)).toArray());
+  }
+
+  private onScreen(point: THREE.Vector3): [number, number] {
+    const { width, height } = this.viewSize();
+    const p = point.clone().project(this.rig.camera);
+    return [((p.x + 1) / 2) * width, ((1 - p.y) / 2) * height];
   }
 
   /** Where roadmap nodes are on the view (CSS pixels), for tests that click them. */
@@ -741,6 +898,7 @@ export class Viewer {
   }
 
   dispose(): void {
+    this.gizmo.dispose();
     this.running = false;
     this.resizeObserver.disconnect();
     this.rig.dispose();

@@ -61,6 +61,8 @@ export function App() {
     case "workspaces":
       return <WorkspacesPage me={user} onLoggedOut={loggedOut} />;
     case "workspace":
-      return <WorkspacePage key={route.id} id={route.id} opened={route.opened} />;
+      return (
+        <WorkspacePage key={route.id} id={route.id} opened={route.opened} me={user.user.username} />
+      );
   }
 }

@@ -2,7 +2,13 @@
  * right, the toolbar above and the timeline below. */
 import { Alert, Anchor, Group, Loader, Text } from "@mantine/core";
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
-import type { EventPayload, FileRevision, Workspace } from "@vizmo/shared-schema";
+import type {
+  AppliedEdit,
+  EventPayload,
+  FileRevision,
+  HelloMessage,
+  Workspace,
+} from "@vizmo/shared-schema";
 import type { RoadmapValidityBuffer } from "../api/buffers";
 import { errorText } from "../api/http";
 import {
@@ -32,7 +38,22 @@ import { ObjectTree } from "./ObjectTree";
 import { OpenDialog } from "./OpenDialog";
 import { PropertiesPanel } from "./PropertiesPanel";
 import { robotPoses } from "../api/poses";
-import { watchWorkspace } from "../api/socket";
+import { watchWorkspace, type WorkspaceWatch } from "../api/socket";
+import { jobEventHub, type JobView } from "../api/jobs";
+import { addMultibody } from "../edit/commands";
+import { rowValidity } from "../edit/marks";
+import { ContextMenu, type ContextAt } from "./edit/ContextMenu";
+import { EditPanel } from "./edit/EditPanel";
+import { EditToolbar, type EditDialog } from "./edit/EditToolbar";
+import { HistoryPanel } from "./edit/HistoryPanel";
+import { presentList, selectionWords } from "./edit/presence";
+import { ConflictDialog, SaveAsDialog, type SaveAsTarget } from "./edit/SaveControls";
+import { meshFiles } from "./edit/EnvironmentEditor";
+import { useEditing } from "./edit/useEditing";
+import { PlannerDialog } from "./PlannerDialog";
+import { RobotBuilderDialog } from "./RobotBuilderDialog";
+import { TextEditorDialog } from "./TextEditor/TextEditorDialog";
+import { growingScene } from "./growingScene";
 import { queryMarkers } from "../api/queryMarkers";
 import { ScreenshotDialog } from "./ScreenshotDialog";
 import { Timeline } from "./Timeline";
@@ -41,7 +62,7 @@ import { UploadDialog } from "./UploadDialog";
 import { useViewer } from "./useViewer";
 import type { TreeSelection, ViewOptions } from "./viewState";
 
-export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
+export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; me: string }) {
   const [ref, viewer] = useViewer();
   const [workspace, setWorkspace] = useState<Workspace | null>(null);
   const [files, setFiles] = useState<FileRevision[]>([]);
@@ -61,7 +82,20 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   /** Bumped when a file of the open scene changes, to load it again. */
   const [version, setVersion] = useState(0);
   const plot = useRef<CSpacePlot | null>(null);
-  const report = useRef<Omit<TestReport, keyof ViewStats | "nodesOnScreen" | "cspace">>({
+  const [editDialog, setEditDialog] = useState<EditDialog | null>(null);
+  const [saveAs, setSaveAs] = useState<SaveAsTarget | null>(null);
+  const [boxSelect, setBoxSelect] = useState(false);
+  const [contextAt, setContextAt] = useState<ContextAt | null>(null);
+  const [liveCollision, setLiveCollision] = useState(true);
+  const [users, setUsers] = useState<HelloMessage["users"]>([]);
+  const [selections, setSelections] = useState<Map<string, string | null>>(new Map());
+  const socket = useRef<WorkspaceWatch | null>(null);
+  const jobs = useMemo(jobEventHub, []);
+  const canEdit = workspace?.role === "owner" || workspace?.role === "editor";
+  const editing = useEditing(id, scene, canEdit, setError);
+  const report = useRef<
+    Omit<TestReport, keyof ViewStats | "nodesOnScreen" | "bodyPositions" | "gizmoAt" | "cspace">
+  >({
     bufferBytes: 0,
     timings: {},
     movie: null,
@@ -191,8 +225,11 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       setFrame(f);
       setPlaying(state.playing);
     };
-    viewer.onPick = (pick: Pick) => {
-      if (pick === null) setSelection({ kind: "scene" });
+    viewer.onContextMenu = (pick, x, y) => setContextAt({ pick, x, y });
+    viewer.onPick = (pick: Pick, adding: boolean) => {
+      if (adding && pick?.kind === "node") setSelection((s) => withNode(s, pick.row));
+      else if (adding) return;
+      else if (pick === null) setSelection({ kind: "scene" });
       else if (pick.kind === "node") setSelection({ kind: "node", row: pick.row });
       else if (pick.kind === "edge") setSelection({ kind: "edge", row: pick.row });
       else setSelection({ kind: "body", index: pick.index });
@@ -201,6 +238,8 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       ...viewer.stats(),
       ...report.current,
       nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
+      bodyPositions: viewer.bodyPositions(query.bodies ?? []),
+      gizmoAt: viewer.gizmoOnScreen(),
       cspace: plot.current && {
         ...plot.current.stats,
         nodesOnPlot: (query.nodes ?? []).map((row) => plot.current!.screenOf(row)),
@@ -233,6 +272,7 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
   useEffect(() => {
     if (viewer === null || scene?.roadmap == null) return;
     if (selection.kind === "node") viewer.select({ kind: "node", row: selection.row });
+    else if (selection.kind === "nodes") viewer.select(null, selection.rows);
     else if (selection.kind === "edge") {
       const e = scene.roadmap.edges;
       viewer.select({
@@ -279,15 +319,91 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
         (f): f is string => !!f,
       )
     : [];
-  useEffect(
-    () =>
-      watchWorkspace(id, (event) => {
-        if (event.kind !== "files_changed") return;
-        void listFiles(id).then(setFiles, () => undefined);
-        const changed = (event.payload as EventPayload<"files_changed">).files;
-        if (changed.some((f) => shown.current.includes(f.path))) setVersion((v) => v + 1);
-      }),
-    [id],
+  const onEvent = useRef(editing.onEvent);
+  onEvent.current = editing.onEvent;
+  useEffect(() => {
+    const watch = watchWorkspace(
+      id,
+      (event) => {
+        jobs.emit(event.kind, event.payload);
+        onEvent.current(event);
+        if (event.kind === "presence") {
+          setUsers((event.payload as EventPayload<"presence">).users);
+        } else if (event.kind === "selection" && event.actor !== null) {
+          const said = (event.payload as EventPayload<"selection">).selection;
+          const text = typeof said["text"] === "string" ? said["text"] : null;
+          setSelections((old) => new Map(old).set(event.actor!, text));
+        } else if (event.kind === "files_changed") {
+          void listFiles(id).then(setFiles, () => undefined);
+          const changed = (event.payload as EventPayload<"files_changed">).files;
+          if (changed.some((f) => shown.current.includes(f.path))) setVersion((v) => v + 1);
+        } else if (event.kind === "scene_edit" || event.kind === "draft_discarded") {
+          const file =
+            event.kind === "scene_edit"
+              ? (event.payload as unknown as AppliedEdit).file
+              : (event.payload as EventPayload<"draft_discarded">).path;
+          if (shown.current.includes(file)) setVersion((v) => v + 1);
+        }
+      },
+      (hello) => setUsers(hello.users),
+    );
+    socket.current = watch;
+    return () => {
+      socket.current = null;
+      watch.close();
+    };
+  }, [id, jobs]);
+
+  // Tell the others what this user has selected.
+  const said = selectionWords(selection, scene);
+  useEffect(() => {
+    socket.current?.send({ type: "select", selection: { text: said } });
+  }, [said]);
+
+  // Box selection: a drag selects the nodes inside (with Shift, adds them).
+  useEffect(() => {
+    if (viewer === null) return;
+    viewer.setBoxSelect(
+      boxSelect
+        ? (rows, adding) =>
+            setSelection((s) =>
+              rows.reduce((acc, row) => withNode(acc, row), adding ? s : { kind: "scene" }),
+            )
+        : null,
+    );
+  }, [viewer, boxSelect]);
+
+  // Nodes that edits put in collision are marked, until a whole check replaces the marks.
+  const marks = scene?.files.map ? editing.invalidNodes.get(scene.files.map) : undefined;
+  useEffect(() => {
+    if (viewer === null || scene?.roadmap == null || scene.roadmapConfigs === null) return;
+    if (roadmapValidity !== null || marks === undefined) return;
+    viewer.setRoadmapValidity({
+      nodeCount: scene.roadmap.nodeCount,
+      edgeCount: scene.roadmap.edgeCount,
+      nodeValid: rowValidity(scene.roadmapConfigs.ids, marks),
+      edgeValid: new Uint8Array(scene.roadmap.edgeCount).fill(1),
+    });
+  }, [viewer, scene, marks, roadmapValidity]);
+
+  // A running job's roadmap drawn as it grows (over the scene's own).
+  const showJob = useCallback(
+    (job: JobView) => {
+      if (viewer === null || scene === null) return;
+      job.roadmap().then(
+        (roadmap) => roadmap && viewer.load(growingScene(scene, roadmap), { keepCamera: true }),
+        () => undefined,
+      );
+    },
+    [viewer, scene],
+  );
+
+  const onPathValidity = useCallback(
+    (validity: PathValidity | null) => {
+      setPathValidity(validity);
+      viewer?.setPathValidity(validity);
+    },
+    [viewer],
   );
 
   const reloadFiles = useCallback(
@@ -324,6 +440,18 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
           />
           {loading && <Loader size="xs" />}
         </Group>
+        <EditToolbar
+          editing={editing}
+          states={scene?.states ?? []}
+          boxSelect={boxSelect}
+          onBoxSelect={setBoxSelect}
+          liveCollision={liveCollision}
+          onLiveCollision={setLiveCollision}
+          onDialog={setEditDialog}
+          onSaveAs={setSaveAs}
+          present={presentList(users, selections)}
+          me={me}
+        />
       </header>
       <nav style={{ gridArea: "tree" }} className="vizmo-panel">
         <ObjectTree
@@ -337,6 +465,17 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
       </nav>
       <main style={{ gridArea: "view" }} className="vizmo-view" ref={ref}>
         {options.showHud && scene && <Hud scene={scene} selection={selection} frame={frame} />}
+        {viewer !== null && scene !== null && (
+          <ContextMenu
+            at={contextAt}
+            onClose={() => setContextAt(null)}
+            viewer={viewer}
+            scene={scene}
+            editing={editing}
+            selection={selection}
+            onSelect={setSelection}
+          />
+        )}
         {error && (
           <Alert
             color="red"
@@ -361,6 +500,22 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
           roadmapValidity={roadmapValidity}
           palette={palette}
         />
+        {canEdit && viewer !== null && scene !== null && (
+          <EditPanel
+            viewer={viewer}
+            scene={scene}
+            editing={editing}
+            selection={selection}
+            onSelect={setSelection}
+            frame={frame}
+            playing={playing}
+            liveCollision={liveCollision}
+            paths={paths}
+            onPathValidity={onPathValidity}
+            onBuildRobot={() => setEditDialog("robot")}
+            onSaveAs={setSaveAs}
+          />
+        )}
       </aside>
       <footer style={{ gridArea: "time" }}>
         <Timeline
@@ -407,6 +562,70 @@ export function WorkspacePage({ id, opened }: { id: string; opened: Opened }) {
         onSelect={setSelection}
         plot={plot}
       />
+      <HistoryPanel
+        editing={editing}
+        opened={editDialog === "history"}
+        onClose={() => setEditDialog(null)}
+      />
+      <SaveAsDialog
+        editing={editing}
+        target={saveAs}
+        taken={paths}
+        onClose={() => setSaveAs(null)}
+      />
+      <ConflictDialog editing={editing} onSaveAs={setSaveAs} />
+      <TextEditorDialog
+        key={id}
+        opened={editDialog === "text"}
+        onClose={() => setEditDialog(null)}
+        workspaceId={id}
+        files={files}
+        initialPath={scene?.files.env ?? null}
+        env={scene?.files.env ?? null}
+      />
+      {scene !== null && canEdit && (
+        <PlannerDialog
+          opened={editDialog === "planner"}
+          onClose={() => setEditDialog(null)}
+          workspace={id}
+          env={scene.files.env}
+          query={scene.files.query ?? null}
+          events={jobs.events}
+          onRoadmap={showJob}
+          onFinished={(made) => {
+            const map = made.find((f) => f.path.endsWith(".map"))?.path;
+            const path = made.find((f) => f.path.endsWith(".path"))?.path;
+            if (map === undefined && path === undefined) setVersion((v) => v + 1);
+            else navigate({ page: "workspace", id, opened: { ...scene.files, map, path } });
+          }}
+        />
+      )}
+      {scene !== null && canEdit && (
+        <RobotBuilderDialog
+          opened={editDialog === "robot"}
+          onClose={() => setEditDialog(null)}
+          workspace={id}
+          envPath={scene.files.env}
+          meshes={meshFiles(paths)}
+          onBuilt={async (multibody) => {
+            if (editing.environment === null) throw new Error("the environment is still loading");
+            const applied = await editing.run(
+              addMultibody(editing.environment, scene.files.env, multibody, "build a robot"),
+            );
+            if (applied === null) throw new Error("the environment did not take the robot");
+            setEditDialog(null);
+          }}
+        />
+      )}
     </div>
   );
+}
+
+/** The selection with one more node (a node or nodes selected: several nodes). */
+function withNode(selection: TreeSelection, row: number): TreeSelection {
+  const rows =
+    selection.kind === "node" ? [selection.row] : selection.kind === "nodes" ? selection.rows : [];
+  if (rows.includes(row)) return rows.length === 1 ? selection : { kind: "nodes", rows };
+  const next = [...rows, row];
+  return next.length === 1 ? { kind: "node", row } : { kind: "nodes", rows: next };
 }

@@ -40,6 +40,8 @@ export type TreeSelection =
   | { kind: "roadmap" }
   | { kind: "component"; index: number }
   | { kind: "node"; row: number }
+  /** Several nodes (shift-click, box selection), for edits of them all. */
+  | { kind: "nodes"; rows: number[] }
   | { kind: "edge"; row: number }
   | { kind: "path" }
   | { kind: "query"; index: number };

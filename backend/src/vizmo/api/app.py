@@ -23,12 +23,14 @@ from .openapi import openapi_of
 from .routes import (
     auth,
     compute,
+    edits,
     events,
     files,
     health,
     jobs,
     planners,
     scene,
+    text,
     users,
     workspaces,
 )
@@ -90,8 +92,22 @@ def create_app(settings: Settings) -> FastAPI:
     app.state.services = services
     app.openapi = openapi_of(app)  # type: ignore[method-assign]
     problems.install(app)
-    for module in (health, auth, users, workspaces, files, events, scene, compute, planners, jobs):
+    routers = (
+        health,
+        auth,
+        users,
+        workspaces,
+        files,
+        events,
+        scene,
+        compute,
+        edits,
+        planners,
+        jobs,
+    )
+    for module in routers:
         app.include_router(module.router, prefix=API)
+    app.include_router(text.router, prefix=API)
     app.include_router(ws.router)
     app.router.routes.extend(spa.routes(settings.frontend))
     app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)

@@ -9,6 +9,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, TypeAdapter
 
+from vizmo.api.drafts import AppliedEdit, EditRequest
 from vizmo.jobs.records import JobFinished, JobProgressed
 from vizmo.store.tables import Role
 
@@ -38,20 +39,27 @@ class PresenceChanged(BaseModel):
     users: list[PresentUser]
 
 
-class SceneEdit(BaseModel):
-    """Payload of a ``scene_edit`` event: an edit applied to the shared scene by one client,
-    for the others to apply (the editing commands define ``edit``)."""
+class DraftDiscarded(BaseModel):
+    """Payload of a ``draft_discarded`` event: a file's unsaved edits were dropped (or saved
+    under another name); it shows as saved again."""
 
-    edit: dict[str, Any]
-    connection: str | None = Field(
-        default=None, description="the WebSocket connection that sent it, so it can skip it"
-    )
+    path: str
+
+
+class SelectionChanged(BaseModel):
+    """Payload of a ``selection`` event: what one connection has selected now (the client's
+    own description of it, e.g. ``{"kind": "node", "id": 7}``), for the others to show."""
+
+    connection: str
+    selection: dict[str, Any]
 
 
 EVENT_PAYLOADS: dict[str, type[BaseModel]] = {
     "files_changed": FilesChanged,
     "presence": PresenceChanged,
-    "scene_edit": SceneEdit,
+    "scene_edit": AppliedEdit,
+    "draft_discarded": DraftDiscarded,
+    "selection": SelectionChanged,
     "job_progress": JobProgressed,
     "job_finished": JobFinished,
 }
@@ -86,6 +94,7 @@ class ErrorMessage(BaseModel):
     type: Literal["error"] = "error"
     error: str
     message: str
+    edit_id: str | None = Field(default=None, description="the id of the edit refused")
 
 
 class PongMessage(BaseModel):
@@ -99,17 +108,29 @@ class PingMessage(BaseModel):
 
 
 class SceneEditMessage(BaseModel):
-    """Client -> server: apply an edit to the shared scene (editors and owners)."""
+    """Client -> server: apply an edit to a file's draft (editors and owners). It comes back
+    to everyone as a ``scene_edit`` event, or to the sender as an ``error`` with its id."""
 
     type: Literal["scene_edit"] = "scene_edit"
-    edit: dict[str, Any]
+    edit: EditRequest
 
 
-ClientMessage = Annotated[PingMessage | SceneEditMessage, Field(discriminator="type")]
+class SelectMessage(BaseModel):
+    """Client -> server: what this connection has selected (any member; shown to the others)."""
+
+    type: Literal["select"] = "select"
+    selection: dict[str, Any] = Field(description="small: at most 2,000 characters as JSON")
+
+
+ClientMessage = Annotated[
+    PingMessage | SceneEditMessage | SelectMessage, Field(discriminator="type")
+]
 ServerMessage = Annotated[
     HelloMessage | EventMessage | ErrorMessage | PongMessage, Field(discriminator="type")
 ]
-CLIENT_MESSAGES: TypeAdapter[PingMessage | SceneEditMessage] = TypeAdapter(ClientMessage)
+CLIENT_MESSAGES: TypeAdapter[PingMessage | SceneEditMessage | SelectMessage] = TypeAdapter(
+    ClientMessage
+)
 SERVER_MESSAGES: TypeAdapter[HelloMessage | EventMessage | ErrorMessage | PongMessage] = (
     TypeAdapter(ServerMessage)
 )

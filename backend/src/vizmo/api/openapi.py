@@ -104,9 +104,25 @@ def scene_definitions(ref_template: str) -> dict[str, JsonObject]:
     return definitions
 
 
+def _without_null_defaults(schema: Any) -> Any:
+    """The schema without ``"default": null`` entries, which FastAPI leaves out of the
+    schemas it makes and pydantic writes: the same model, either way."""
+    if isinstance(schema, dict):
+        return {
+            k: _without_null_defaults(v)
+            for k, v in schema.items()
+            if not (k == "default" and v is None)
+        }
+    if isinstance(schema, list):
+        return [_without_null_defaults(v) for v in schema]
+    return schema
+
+
 def _add(definitions: dict[str, JsonObject], name: str, schema: JsonObject) -> None:
-    if definitions.get(name, schema) != schema:
-        raise ValueError(f"two different schemas are named {name!r}: rename a model")
+    if name in definitions:
+        if _without_null_defaults(definitions[name]) != _without_null_defaults(schema):
+            raise ValueError(f"two different schemas are named {name!r}: rename a model")
+        return
     definitions[name] = schema
 
 

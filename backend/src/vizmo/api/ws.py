@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
 import secrets
 from typing import Any
 from urllib.parse import urlsplit
@@ -20,10 +21,13 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
+from vizmo.errors import FormatError
 from vizmo.store import events
 from vizmo.store.tables import Role, User
 
+from . import drafts
 from .auth import Caller, check_access, identify
+from .drafts import EditRequest
 from .messages import (
     CLIENT_MESSAGES,
     ErrorMessage,
@@ -33,7 +37,8 @@ from .messages import (
     PongMessage,
     PresenceChanged,
     PresentUser,
-    SceneEdit,
+    SelectionChanged,
+    SelectMessage,
 )
 from .problems import ApiError
 from .services import Services, websocket_services
@@ -42,6 +47,8 @@ router = APIRouter()
 POLL_SECONDS = 1.0
 """How often a connection looks for events written by other processes."""
 HEARTBEAT_SECONDS = 20.0
+MAX_SELECTION = 2000
+"""Characters of a selection message's JSON: a description, not data."""
 
 
 def _same_origin(websocket: WebSocket) -> bool:
@@ -131,19 +138,44 @@ class _Connection:
                 continue
             if isinstance(message, PingMessage):
                 await self.send(PongMessage())
+            elif isinstance(message, SelectMessage):
+                await self.select(message.selection)
             elif role.rank < Role.EDITOR.rank:
                 await self.send(
                     ErrorMessage(error="forbidden", message="viewers cannot edit the scene")
                 )
             else:
-                payload = SceneEdit(edit=message.edit, connection=self.id).model_dump()
-                await run_in_threadpool(
-                    self.services.publish,
-                    self.workspace_id,
-                    "scene_edit",
-                    self.caller.user,
-                    payload,
-                )
+                await self.edit(message.edit)
+
+    async def select(self, selection: dict[str, Any]) -> None:
+        if len(json.dumps(selection)) > MAX_SELECTION:
+            await self.send(ErrorMessage(error="invalid", message="selection: too large"))
+            return
+        payload = SelectionChanged(connection=self.id, selection=selection).model_dump()
+        await run_in_threadpool(
+            self.services.publish, self.workspace_id, "selection", self.caller.user, payload
+        )
+
+    async def edit(self, request: EditRequest) -> None:
+        """Apply an edit to its draft; the event announcing it reaches everyone, a refusal
+        only the sender."""
+        try:
+            await run_in_threadpool(
+                drafts.apply,
+                self.services,
+                self.workspace_id,
+                self.caller.user,
+                request,
+                self.id,
+            )
+        except ApiError as error:
+            await self.send(
+                ErrorMessage(error=error.error, message=error.message, edit_id=request.id)
+            )
+        except FormatError as error:
+            await self.send(
+                ErrorMessage(error="format_error", message=str(error), edit_id=request.id)
+            )
 
 
 @router.websocket("/ws/workspaces/{workspace_id}")

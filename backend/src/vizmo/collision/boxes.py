@@ -79,7 +79,8 @@ class OccupancyGrid:
     def cell_index(self, points: np.ndarray) -> npt.NDArray[np.intp]:
         """The cell index (..., 3) of points, clipped to the grid (monotone along each axis)."""
         cell = np.floor((points - self.origin) / self.cell)
-        return np.clip(cell, 0, self.shape - 1).astype(np.intp)
+        index: npt.NDArray[np.intp] = np.clip(cell, 0, self.shape - 1).astype(np.intp)
+        return index
 
     def cell_range(
         self, lo: np.ndarray, hi: np.ndarray

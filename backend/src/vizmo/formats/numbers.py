@@ -29,7 +29,7 @@ def unscale(values: np.ndarray, factor: float) -> np.ndarray:
     if factor == 1.0:
         return values.copy()
     guess = values / factor
-    best = guess.copy()
+    best: np.ndarray = guess.copy()
     done = guess * factor == values
     for direction in (np.inf, -np.inf):
         step = guess.copy()

@@ -149,13 +149,17 @@ def decode_roadmap(
     return sections["positions"], sections["edges"], sections["components"]
 
 
-def encode_roadmap_configs(configs: npt.ArrayLike) -> bytes:
-    return encode_with_layout(ROADMAP_CONFIGS, {"configs": configs})
+def encode_roadmap_configs(configs: npt.ArrayLike, ids: npt.ArrayLike) -> bytes:
+    """(N, D) configurations and (N,) node ids (which must fit in uint32)."""
+    return encode_with_layout(ROADMAP_CONFIGS, {"configs": configs, "ids": ids})
 
 
-def decode_roadmap_configs(data: Buffer) -> npt.NDArray[np.float32]:
-    """(N, D) configurations."""
-    return decode_with_layout(ROADMAP_CONFIGS, data)["configs"]
+def decode_roadmap_configs(
+    data: Buffer,
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32]]:
+    """(N, D) configurations, (N,) node ids."""
+    sections = decode_with_layout(ROADMAP_CONFIGS, data)
+    return sections["configs"], sections["ids"]
 
 
 def encode_path_frames(poses: npt.ArrayLike) -> bytes:

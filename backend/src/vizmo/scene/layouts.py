@@ -97,9 +97,12 @@ BUFFER_LAYOUTS: dict[str, BufferLayout] = {
             magic="VZRC",
             version=VERSION,
             counts=["N", "D"],
-            sections=[BufferSection(name="configs", dtype="float32", shape=["N", "D"])],
+            sections=[
+                BufferSection(name="configs", dtype="float32", shape=["N", "D"]),
+                BufferSection(name="ids", dtype="uint32", shape=["N"]),
+            ],
             description="The configuration of each roadmap node (radians, the robot's DOF "
-            "order), to draw the robot at a node.",
+            "order), to draw the robot at a node, and its id in the file (what edits name).",
         ),
         BufferLayout(
             kind="path_frames",

@@ -12,6 +12,7 @@ import numpy as np
 from fastapi import APIRouter, Depends
 from pydantic import BaseModel, Field
 
+from vizmo.api import drafts
 from vizmo.api import workspace_files as loaded
 from vizmo.api.auth import ViewerDep
 from vizmo.api.problems import ApiError
@@ -21,7 +22,7 @@ from vizmo.collision.clearance import clearance
 from vizmo.collision.local_planner import RESOLUTION
 from vizmo.collision.world import body_name
 from vizmo.kinematics.forward import environment_transforms, geometry_transforms, recentring_offsets
-from vizmo.model import Environment
+from vizmo.model import Environment, MultiBody
 from vizmo.model.arrays import FloatArray
 from vizmo.model.dofs import dof_layout
 
@@ -48,7 +49,15 @@ class KinematicsResponse(BaseModel):
     )
 
 
-class CollisionRequest(Configurations):
+class OverlaidConfigurations(Configurations):
+    multibodies: dict[int, MultiBody] = Field(
+        default_factory=dict,
+        description="multibody index -> a multibody in place of the environment's (an "
+        "obstacle being dragged, say), for this computation only",
+    )
+
+
+class CollisionRequest(OverlaidConfigurations):
     names: bool = Field(default=True, description="name the colliding pairs")
 
 
@@ -141,7 +150,8 @@ def _posed(
 
 
 def _environment(services: Services, workspace_id: str, env: str) -> loaded.LoadedEnvironment:
-    return loaded.environment(services, loaded.checkout(services, workspace_id), env)
+    """The environment, with its unsaved edits if it has any."""
+    return drafts.environment(services, loaded.checkout(services, workspace_id), env)
 
 
 @router.post("/kinematics", summary="Body matrices of configurations (forward kinematics)")
@@ -171,7 +181,7 @@ def kinematics(
 def collision(
     body: CollisionRequest, access: ViewerDep, services: ServicesDep
 ) -> CollisionResponse:
-    env = _environment(services, access.workspace.id, body.env)
+    env = drafts.overlaid(_environment(services, access.workspace.id, body.env), body.multibodies)
     robots, moving, _size = _posed(env.environment, body)
     with env.lock:
         result = check_batch(env.world, robots, moving, names=body.names)
@@ -195,9 +205,9 @@ def edges(body: EdgesRequest, access: ViewerDep, services: ServicesDep) -> Edges
 
 @router.post("/clearance", summary="Distance from the robots to the nearest obstacle")
 def clearance_of(
-    body: Configurations, access: ViewerDep, services: ServicesDep
+    body: OverlaidConfigurations, access: ViewerDep, services: ServicesDep
 ) -> ClearanceResponse:
-    env = _environment(services, access.workspace.id, body.env)
+    env = drafts.overlaid(_environment(services, access.workspace.id, body.env), body.multibodies)
     robots, moving, _size = _posed(env.environment, body)
     with env.lock:
         result = clearance(env.world, robots, moving)

@@ -20,14 +20,15 @@ from urllib.parse import urlencode
 from fastapi import APIRouter, Depends, Query, Request, Response
 from pydantic import BaseModel, Field
 
+from vizmo.api import drafts
 from vizmo.api import workspace_files as loaded
 from vizmo.api.auth import ViewerDep
 from vizmo.api.problems import ApiError, not_found
 from vizmo.api.seeding import SCENE_FILE
 from vizmo.api.services import Services, get_services
 from vizmo.formats.registry import FileKind, kind_of
+from vizmo.model import Environment, MultiBody, QuerySet, Roadmap
 from vizmo.model import Path as RobotPath
-from vizmo.model import QuerySet, Roadmap
 from vizmo.scene import (
     MAX_FRAMES,
     PathValidity,
@@ -93,6 +94,7 @@ class SceneBuffers(BaseModel):
 
 class SceneResponse(BaseModel):
     files: SceneFiles
+    states: list[drafts.FileState] = Field(description="each file shown: revision, unsaved edits")
     version: str = Field(description="changes whenever a file of the workspace changes")
     document: SceneDocument
     buffers: SceneBuffers
@@ -103,32 +105,36 @@ class _Scene:
 
     def __init__(self, services: Services, found: loaded.Checkout, files: SceneFiles) -> None:
         self.services, self.found, self.files = services, found, files
-        self.env = loaded.environment(services, found, files.env)
+        self.env = drafts.environment(services, found, files.env)
+        self.version = drafts.version(
+            services, found, [files.env, files.map, files.path, files.query]
+        )
+        """The checkout with the drafts of these files: what their buffers are made from."""
 
     def roadmap(self) -> Roadmap | None:
         name = self.files.map
-        return None if name is None else loaded.roadmap(self.services, self.found, self.env, name)
+        return None if name is None else drafts.roadmap(self.services, self.found, self.env, name)
 
     def path(self) -> RobotPath | None:
         name = self.files.path
         if name is None:
             return None
-        return loaded.robot_path(self.services, self.found, self.env, name)
+        return drafts.robot_path(self.services, self.found, self.env, name)
 
     def queries(self) -> QuerySet | None:
         name = self.files.query
-        return None if name is None else loaded.queries(self.services, self.found, self.env, name)
+        return None if name is None else drafts.queries(self.services, self.found, self.env, name)
 
     def cached(self, kind: str, build: Callable[[], T]) -> T:
         """What ``build`` makes of these files (a buffer's bytes, say), made once per
         revision of the workspace."""
-        key = ("scene", kind, self.found.fingerprint, *self.files.model_dump().values())
+        key = ("scene", kind, self.version, *self.files.model_dump().values())
         return loaded.cached(self.services, key, build)
 
     def roadmap_index(self, roadmap: Roadmap) -> RoadmapIndex:
         """The index of the roadmap, made once per revision and shared by the scenes that
         show the same map."""
-        key = ("roadmap-index", self.found.fingerprint, self.env.path, self.files.map)
+        key = ("roadmap-index", self.version, self.env.path, self.files.map)
         return loaded.cached(self.services, key, lambda: RoadmapIndex.of(roadmap))
 
 
@@ -177,7 +183,7 @@ def _binary(
     the many small ones, such as one edge's frames, which would push the parsed files out
     of the shared cache). A ``ValueError`` of ``build`` is a 422: ``misfit`` does not fit
     the environment."""
-    names = json.dumps([kind, scene.found.fingerprint, scene.files.model_dump()], sort_keys=True)
+    names = json.dumps([kind, scene.version, scene.files.model_dump()], sort_keys=True)
     etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
     headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
     if request.headers.get("if-none-match") == etag:
@@ -227,8 +233,59 @@ def get_scene(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> Sc
         if robot_path is None
         else _buffer_url(ws, "path", files, "env", "map", "path", "query"),
     )
+    shown = [p for p in files.model_dump().values() if p is not None]
     return SceneResponse(
-        files=files, version=scene.found.fingerprint, document=document, buffers=buffers
+        files=files,
+        states=drafts.file_states(services, ws, shown),
+        version=scene.version,
+        document=document,
+        buffers=buffers,
+    )
+
+
+@router.get(
+    "/scene/environment",
+    summary="The environment's model (?env=), with its unsaved edits: what edits start from",
+)
+def get_environment(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> Environment:
+    _required(opened, "env")
+    return _load(services, access.workspace.id, Opened(env=opened.env)).env.environment
+
+
+class PathFrame(BaseModel):
+    frame: int
+    frames: int = Field(description="frame count of the path")
+    configs: dict[int, list[float]] = Field(description="robot index -> its configuration")
+    node_ids: dict[int, int] | None = Field(
+        description="robot index -> the roadmap node the frame stands on (-1: none)"
+    )
+
+
+@router.get(
+    "/scene/path-frame",
+    summary="The configurations of one path frame (?env=&path=&frame=), to edit it",
+)
+def path_frame(
+    access: ViewerDep,
+    services: ServicesDep,
+    opened: OpenedDep,
+    frame: Annotated[int, Query(ge=0)],
+) -> PathFrame:
+    _required(opened, "env", "path")
+    robot_path = _load(
+        services, access.workspace.id, Opened(env=opened.env, path=opened.path)
+    ).path()
+    assert robot_path is not None
+    if robot_path.link_poses is not None or not robot_path.configs:
+        raise ApiError(422, "invalid", f"{opened.path} holds per-link poses, not configurations")
+    if frame >= robot_path.frame_count:
+        raise ApiError(422, "invalid", f"{opened.path} has {robot_path.frame_count} frames")
+    ids = robot_path.node_ids
+    return PathFrame(
+        frame=frame,
+        frames=robot_path.frame_count,
+        configs={r: c[frame].tolist() for r, c in robot_path.configs.items()},
+        node_ids=None if ids is None else {r: int(i[frame]) for r, i in ids.items()},
     )
 
 
@@ -307,7 +364,9 @@ def roadmap_configs_buffer(
     request: Request, access: ViewerDep, services: ServicesDep, opened: OpenedDep
 ) -> Response:
     scene, roadmap = _roadmap_scene(services, access.workspace.id, opened)
-    return _binary(request, scene, "configs", lambda: encode_roadmap_configs(roadmap.configs))
+    return _binary(
+        request, scene, "configs", lambda: encode_roadmap_configs(roadmap.configs, roadmap.ids)
+    )
 
 
 @router.get(
@@ -398,6 +457,20 @@ def path_frames_buffer(
     return _binary(request, scene, "path", build, misfit="the path")
 
 
+def _path_validity(scene: _Scene, env: loaded.LoadedEnvironment) -> PathValidity:
+    robot_path = scene.path()
+    assert robot_path is not None
+    rest = current_configurations(
+        env.environment, queries=scene.queries(), roadmap=scene.roadmap(), path=robot_path
+    )
+    try:
+        with env.lock:
+            return path_validity(env.world, robot_path, rest=rest)
+    except ValueError as error:
+        name = scene.files.path
+        raise ApiError(422, "invalid", f"{name}: {error}", file=name) from None
+
+
 @router.get(
     "/scene/path-validity",
     summary="Validity of each path frame, with the scene bodies in collision; robots the path "
@@ -406,22 +479,29 @@ def path_frames_buffer(
 def path_validity_of(access: ViewerDep, services: ServicesDep, opened: OpenedDep) -> PathValidity:
     _required(opened, "env", "path")
     scene = _load(services, access.workspace.id, opened)
-    robot_path = scene.path()
-    assert robot_path is not None
-    env = scene.env
+    return scene.cached("path-validity", lambda: _path_validity(scene, scene.env))
 
-    def build() -> PathValidity:
-        rest = current_configurations(
-            env.environment, queries=scene.queries(), roadmap=scene.roadmap(), path=robot_path
-        )
-        try:
-            with env.lock:
-                return path_validity(env.world, robot_path, rest=rest)
-        except ValueError as error:
-            name = scene.files.path
-            raise ApiError(422, "invalid", f"{name}: {error}", file=name) from None
 
-    return scene.cached("path-validity", build)
+class OverlaidPath(Opened):
+    multibodies: dict[int, MultiBody] = Field(
+        default_factory=dict,
+        description="multibody index -> a multibody in place of the environment's (an "
+        "obstacle being dragged), for this check only",
+    )
+
+
+@router.post(
+    "/scene/path-validity",
+    summary="Validity of each path frame with some multibodies put in place of the "
+    "environment's (an obstacle being dragged)",
+)
+def overlaid_path_validity(
+    body: OverlaidPath, access: ViewerDep, services: ServicesDep
+) -> PathValidity:
+    opened = Opened(env=body.env, map=body.map, path=body.path, query=body.query)
+    _required(opened, "env", "path")
+    scene = _load(services, access.workspace.id, opened)
+    return _path_validity(scene, drafts.overlaid(scene.env, body.multibodies))
 
 
 @router.get(

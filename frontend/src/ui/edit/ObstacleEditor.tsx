@@ -1,0 +1,205 @@
+/**
+ * Editing an obstacle of the environment: its placement by the gizmo or by numbers (position,
+ * Euler angles in degrees), its color in the file, a copy of it, or deleting it. While the gizmo
+ * drags it, the backend checks the robots against it where it is (live collision): along the
+ * whole path when one is shown (the timeline's red marks follow), else where the robots stand.
+ */
+import {
+  Button,
+  ColorInput,
+  Group,
+  NumberInput,
+  SegmentedControl,
+  Stack,
+  Text,
+  Title,
+} from "@mantine/core";
+import { useEffect, useMemo, useState } from "react";
+import type { MultiBody, Transform } from "@vizmo/shared-schema";
+import { checkCollision, checkPathWith, type Overlay } from "../../api/edits";
+import { errorText } from "../../api/http";
+import type { LoadedScene, PathValidity } from "../../api/workspace";
+import {
+  baseBodies,
+  duplicateMultibody,
+  moveMultibody,
+  movedMultibody,
+  nameOf,
+  placeMultibody,
+  recolorMultibody,
+  removeMultibody,
+} from "../../edit/commands";
+import { bodiesNamed, standingConfigs } from "../../edit/sceneBodies";
+import { LatestThrottle } from "../../edit/throttle";
+import { hexToRgb, rgbToHex } from "../../scene/colors";
+import type { GizmoMode } from "../../scene/gizmo";
+import type { Viewer } from "../../scene/viewer";
+import type { Editing } from "./useEditing";
+
+const DEGREES = 180 / Math.PI;
+
+type Checked = { kind: "path"; validity: PathValidity } | { kind: "pose"; colliding: number[] };
+
+export function ObstacleEditor({
+  viewer,
+  scene,
+  editing,
+  index,
+  liveCollision,
+  onPathValidity,
+}: {
+  viewer: Viewer;
+  scene: LoadedScene;
+  editing: Editing;
+  /** The multibody's index in the environment. */
+  index: number;
+  liveCollision: boolean;
+  /** The path checked against the obstacle where it is dragged (null: back to the saved one). */
+  onPathValidity: (validity: PathValidity | null) => void;
+}) {
+  const env = editing.environment;
+  const multibody: MultiBody | undefined = env?.multibodies?.[index];
+  const file = scene.files.env;
+  const [mode, setMode] = useState<GizmoMode | "off">("translate");
+  const [failed, setFailed] = useState<string | null>(null);
+  const sceneBodies = scene.document.multibodies[index]?.bodies ?? [];
+
+  const throttle = useMemo(() => {
+    const document = scene.document;
+    const withPath = document.path !== null && !document.path.link_poses;
+    return new LatestThrottle<Overlay, Checked>(
+      async (overlay) => {
+        if (withPath) {
+          const validity = await checkPathWith(scene.workspace, scene.files, overlay);
+          return { kind: "path", validity };
+        }
+        const robots = standingConfigs(document);
+        if (Object.keys(robots).length === 0) return { kind: "pose", colliding: [] };
+        const checked = await checkCollision(scene.workspace, file, robots, overlay);
+        const names = (checked.collisions ?? []).flat(2).filter((n) => n !== "boundary");
+        return { kind: "pose", colliding: bodiesNamed(document, names) };
+      },
+      (checked) => {
+        setFailed(null);
+        if (checked.kind === "path") onPathValidity(checked.validity);
+        else viewer.setEditColliding(checked.colliding);
+      },
+      (e) => setFailed(errorText(e)),
+    );
+  }, [viewer, scene, file, onPathValidity]);
+
+  // Where things stand now (the obstacle's edits applied): red if it collides already.
+  useEffect(() => {
+    if (liveCollision) throttle.ask({});
+    return () => {
+      throttle.cancel();
+      viewer.setEditColliding(null);
+    };
+  }, [viewer, throttle, liveCollision]);
+
+  useEffect(() => {
+    if (multibody === undefined || env === null || mode === "off") {
+      viewer.detachGizmo();
+      return;
+    }
+    viewer.attachGizmo(sceneBodies, mode, {
+      change: (delta) => {
+        if (liveCollision) throttle.ask({ [String(index)]: movedMultibody(multibody, delta) });
+      },
+      commit: (delta) => {
+        throttle.cancel();
+        void editing.run(moveMultibody(env, file, index, delta));
+      },
+    });
+    return () => viewer.detachGizmo();
+  }, [viewer, env, multibody, mode, index, file, liveCollision, throttle, sceneBodies.join(",")]);
+
+  if (env === null || multibody === undefined)
+    return <Text size="xs">Loading the environment…</Text>;
+  const first = multibody.bodies[baseBodies(multibody)[0] ?? 0];
+  const transform: Transform = first?.transform ?? { position: [0, 0, 0], rotation: [0, 0, 0] };
+  const place = (axis: "position" | "rotation", k: number, typed: number) => {
+    const next: Transform = {
+      position: [...transform.position],
+      rotation: [...transform.rotation],
+    };
+    next[axis][k] = axis === "rotation" ? typed / DEGREES : typed;
+    void editing.run(placeMultibody(env, file, index, next));
+  };
+  const color = first?.color ?? [0.6, 0.6, 0.6, 1];
+  const size = scene.document.bounds;
+  const step = Math.max(...size[1]!.map((hi, k) => hi - size[0]![k]!)) / 10 || 1;
+  return (
+    <Stack gap="xs" data-testid="obstacle-editor">
+      <Title order={6}>Edit {nameOf(multibody, index)}</Title>
+      <SegmentedControl
+        size="xs"
+        value={mode}
+        onChange={(v) => setMode(v as GizmoMode | "off")}
+        data={[
+          { value: "translate", label: "Move" },
+          { value: "rotate", label: "Turn" },
+          { value: "off", label: "No gizmo" },
+        ]}
+      />
+      {(["position", "rotation"] as const).map((axis) => (
+        <Group gap={4} key={axis} wrap="nowrap">
+          <Text size="xs" w={56}>
+            {axis === "position" ? "position" : "angles °"}
+          </Text>
+          {[0, 1, 2].map((k) => {
+            const value = axis === "rotation" ? transform[axis][k]! * DEGREES : transform[axis][k]!;
+            return (
+              <NumberInput
+                key={`${axis}${k}-${value}`}
+                size="xs"
+                aria-label={`${axis} ${"xyz"[k]}`}
+                defaultValue={Number(value.toFixed(4))}
+                decimalScale={4}
+                onBlur={(e) => {
+                  const typed = Number.parseFloat(e.currentTarget.value);
+                  if (Number.isFinite(typed) && Math.abs(typed - value) > 1e-9)
+                    place(axis, k, typed);
+                }}
+                onKeyDown={(e) => e.key === "Enter" && e.currentTarget.blur()}
+                style={{ flex: 1 }}
+              />
+            );
+          })}
+        </Group>
+      ))}
+      <ColorInput
+        size="xs"
+        label="color in the file"
+        value={rgbToHex([color[0], color[1], color[2]])}
+        onChangeEnd={(hex) => {
+          if (!/^#[0-9a-f]{6}$/i.test(hex)) return;
+          const [r, g, b] = hexToRgb(hex);
+          void editing.run(recolorMultibody(env, file, index, [r, g, b, color[3]]));
+        }}
+      />
+      <Group gap="xs">
+        <Button
+          size="compact-xs"
+          variant="default"
+          onClick={() => void editing.run(duplicateMultibody(env, file, index, [step, 0, 0]))}
+        >
+          Duplicate
+        </Button>
+        <Button
+          size="compact-xs"
+          color="red"
+          variant="light"
+          onClick={() => void editing.run(removeMultibody(env, file, index))}
+        >
+          Delete
+        </Button>
+      </Group>
+      {failed && (
+        <Text size="xs" c="red">
+          {failed}
+        </Text>
+      )}
+    </Stack>
+  );
+}

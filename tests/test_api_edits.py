@@ -1,0 +1,309 @@
+"""Unsaved edits through the API: applied to a draft that the scene and compute routes read,
+announced over the workspace WebSocket with the edit that undoes them, checked against the
+obstacles (nodes marked, colliding edges refused), saved as a new revision that the readers
+read back, and a stale save refused with 409 and saved under another name instead."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+from tests import api_support
+from tests.api_support import (
+    API,
+    Api,
+    connect,
+    download,
+    error_of,
+    make_app,
+    receive_until,
+    scene_files,
+    upload,
+)
+from vizmo.formats import roadmap as roadmap_format
+from vizmo.model import Environment
+
+fast_passwords = api_support.fast_passwords
+OPENED = {"env": "narrow.env", "map": "narrow.map", "path": "narrow.path", "query": "narrow.query"}
+ORIGIN = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+
+@pytest.fixture
+def started(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
+    with Api(make_app(tmp_path / "data", None)) as api:
+        client = api.token_client("editor")
+        workspace = api.create_workspace(client)
+        assert upload(client, workspace, scene_files()).status_code == 201
+        yield api, client, workspace
+
+
+def _edit(client: TestClient, workspace: str, file: str, edit: dict[str, Any], **extra: Any) -> Any:
+    body = {"id": "e1", "env": "narrow.env", "file": file, "edit": edit, **extra}
+    return client.post(f"{API}/workspaces/{workspace}/edits", json=body)
+
+
+def _scene(client: TestClient, workspace: str) -> dict[str, Any]:
+    response = client.get(f"{API}/workspaces/{workspace}/scene", params=OPENED)
+    assert response.status_code == 200, response.text
+    scene: dict[str, Any] = response.json()
+    return scene
+
+
+def _collides(client: TestClient, workspace: str, config: list[float]) -> bool:
+    body = {"env": "narrow.env", "robots": {"0": [config]}}
+    response = client.post(f"{API}/workspaces/{workspace}/compute/collision", json=body)
+    assert response.status_code == 200, response.text
+    return not response.json()["valid"][0]
+
+
+def _plate(client: TestClient, workspace: str, y: float) -> dict[str, Any]:
+    """Obstacle multibody 1 (the plate below the robot) moved to height ``y``."""
+    response = client.get(
+        f"{API}/workspaces/{workspace}/scene/environment", params={"env": "narrow.env"}
+    )
+    assert response.status_code == 200, response.text
+    plate = Environment.model_validate(response.json()).multibodies[1]
+    body = plate.bodies[0]
+    moved = body.model_copy(
+        update={"transform": body.transform.model_copy(update={"position": (0.0, y, 0.0)})}
+    )
+    multibody: dict[str, Any] = plate.model_copy(update={"bodies": [moved]}).model_dump(mode="json")
+    return multibody
+
+
+def test_moving_an_obstacle_changes_the_scene_and_its_collisions_and_undo_restores_them(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    assert not _collides(client, workspace, ORIGIN)
+    before = _scene(client, workspace)
+    moved = {"op": "put_multibody", "index": 1, "multibody": _plate(client, workspace, -0.5)}
+    response = _edit(client, workspace, "narrow.env", moved, label="move plate")
+    assert response.status_code == 200, response.text
+    applied = response.json()
+    assert applied["version"] == 1 and applied["label"] == "move plate"
+    assert _collides(client, workspace, ORIGIN)
+    after = _scene(client, workspace)
+    assert after["version"] != before["version"]
+    assert after["document"]["bodies"][1]["matrix"] != before["document"]["bodies"][1]["matrix"]
+    state = next(s for s in after["states"] if s["path"] == "narrow.env")
+    assert state == {"path": "narrow.env", "revision": 1, "edits": 1, "stale": False}
+    assert _edit(client, workspace, "narrow.env", applied["inverse"]).status_code == 200
+    assert not _collides(client, workspace, ORIGIN)
+    assert _scene(client, workspace)["document"]["bodies"] == before["document"]["bodies"]
+
+
+def test_a_dragged_obstacle_is_checked_without_an_edit(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    plate = _plate(client, workspace, -0.5)
+    body: dict[str, Any] = {
+        "env": "narrow.env",
+        "robots": {"0": [ORIGIN]},
+        "multibodies": {"1": plate},
+    }
+    response = client.post(f"{API}/workspaces/{workspace}/compute/collision", json=body)
+    assert response.status_code == 200, response.text
+    assert response.json()["collisions"][0] == [["robot/0", "obstacle/0"]]
+    assert not _collides(client, workspace, ORIGIN)  # nothing was edited
+    body["multibodies"] = {"0": plate}
+    error = error_of(client.post(f"{API}/workspaces/{workspace}/compute/collision", json=body), 422)
+    assert "robot stays a robot" in error["message"]
+
+
+def test_a_node_inside_an_obstacle_is_kept_and_marked_invalid(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    inside = [0.0, 0.75, 0.0, 0.0, 0.0, 0.0]
+    free = [0.0, 3.0, 0.0, 0.0, 0.0, 0.0]
+    response = _edit(
+        client, workspace, "narrow.map", {"op": "put_nodes", "configs": [inside, free]}
+    )
+    assert response.status_code == 200, response.text
+    applied = response.json()
+    assert applied["edit"]["ids"] == [2, 3]
+    assert applied["invalid_nodes"] == [2]
+    assert applied["inverse"] == {"op": "remove_nodes", "ids": [2, 3]}
+    assert _scene(client, workspace)["document"]["roadmap"]["nodes"] == 4
+
+
+def test_an_edge_through_an_obstacle_is_refused_and_a_free_one_added(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    above = [0.0, 3.0, 0.0, 0.0, 0.0, 0.0]
+    aside = [6.5, 3.0, 6.5, 0.0, 0.0, 0.0]
+    assert (
+        _edit(
+            client, workspace, "narrow.map", {"op": "put_nodes", "configs": [above, aside]}
+        ).status_code
+        == 200
+    )
+    through = {"op": "put_edges", "edges": [{"source": 0, "target": 2}]}
+    error = error_of(_edit(client, workspace, "narrow.map", through), 422)
+    assert error["error"] == "collides"
+    assert "from node 0 to node 2" in error["message"]
+    free = {"op": "put_edges", "edges": [{"source": 2, "target": 3}]}
+    response = _edit(client, workspace, "narrow.map", free)
+    assert response.status_code == 200, response.text
+    assert len(response.json()["edit"]["edges"]) == 2  # the map lists its pairs both ways
+    assert _scene(client, workspace)["document"]["roadmap"]["edges"] == 2
+
+
+def test_saving_writes_a_new_revision_that_reads_back_with_the_edit(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [[0.0, 3.0, 0, 0, 0, 0]]})
+    body = {"path": "narrow.map", "env": "narrow.env", "revision": 1}
+    response = client.post(f"{API}/workspaces/{workspace}/edits/save", json=body)
+    assert response.status_code == 200, response.text
+    assert response.json()["revision"] == 2
+    text = download(client, workspace, "narrow.map").text
+    assert roadmap_format.loads(text).node_count == 3
+    state = _scene(client, workspace)["states"]
+    assert {"path": "narrow.map", "revision": 2, "edits": 0, "stale": False} in state
+    again = client.post(f"{API}/workspaces/{workspace}/edits/save", json=body)
+    assert error_of(again, 409)["error"] == "conflict"
+
+
+def test_a_stale_draft_gets_409_and_is_saved_under_another_name(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    _edit(client, workspace, "narrow.map", {"op": "remove_nodes", "ids": [1]})
+    original = download(client, workspace, "narrow.map").content
+    put = client.put(
+        f"{API}/workspaces/{workspace}/files/narrow.map",
+        content=original + b"# changed elsewhere\n",
+        headers={"If-Match": '"1"'},
+    )
+    assert put.status_code == 200, put.text
+    assert {"path": "narrow.map", "revision": 1, "edits": 1, "stale": True} in _scene(
+        client, workspace
+    )["states"]
+    body = {"path": "narrow.map", "env": "narrow.env", "revision": 1}
+    assert error_of(client.post(f"{API}/workspaces/{workspace}/edits/save", json=body), 409)
+    body["save_as"] = "narrow-edited.map"
+    response = client.post(f"{API}/workspaces/{workspace}/edits/save", json=body)
+    assert response.status_code == 200, response.text
+    assert (
+        roadmap_format.loads(download(client, workspace, "narrow-edited.map").text).node_count == 1
+    )
+    assert roadmap_format.loads(download(client, workspace, "narrow.map").text).node_count == 2
+
+
+def test_edits_come_over_the_websocket_to_everyone_and_refusals_to_the_sender(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    api, client, workspace = started
+    api.create_user("watcher")
+    api.add_member(client, workspace, "watcher", "viewer")
+    watcher = api.token_client("watcher")
+    url = f"/ws/workspaces/{workspace}"
+    with connect(client, url) as editor_socket, connect(watcher, url) as viewer_socket:
+        receive_until(editor_socket, lambda m: m["type"] == "hello")
+        receive_until(viewer_socket, lambda m: m["type"] == "hello")
+        edit = {"op": "put_nodes", "configs": [[0.0, 3.0, 0, 0, 0, 0]]}
+        request = {"id": "n1", "env": "narrow.env", "file": "narrow.map", "edit": edit}
+        editor_socket.send_json({"type": "scene_edit", "edit": request})
+        for socket in (editor_socket, viewer_socket):
+            event, _ = receive_until(
+                socket, lambda m: m["type"] == "event" and m["kind"] == "scene_edit"
+            )
+            assert event["payload"]["id"] == "n1"
+            assert event["payload"]["edit"]["ids"] == [2]
+            assert event["actor"] == "editor"
+        bad = {**request, "id": "n2", "edit": {"op": "remove_nodes", "ids": [99]}}
+        editor_socket.send_json({"type": "scene_edit", "edit": bad})
+        error, _ = receive_until(editor_socket, lambda m: m["type"] == "error")
+        assert error["edit_id"] == "n2" and "no node 99" in error["message"]
+        viewer_socket.send_json({"type": "scene_edit", "edit": request})
+        refused, _ = receive_until(viewer_socket, lambda m: m["type"] == "error")
+        assert refused["error"] == "forbidden"
+
+
+def test_discarding_drops_the_draft_for_everyone(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    _edit(client, workspace, "narrow.query", {"op": "remove_query", "index": 0})
+    assert _scene(client, workspace)["document"]["queries"] == []
+    response = client.post(
+        f"{API}/workspaces/{workspace}/edits/discard", params={"path": "narrow.query"}
+    )
+    assert response.status_code == 204
+    assert len(_scene(client, workspace)["document"]["queries"]) == 1
+    again = client.post(
+        f"{API}/workspaces/{workspace}/edits/discard", params={"path": "narrow.query"}
+    )
+    assert error_of(again, 404)
+
+
+def test_bad_edits_are_422_with_what_did_not_fit(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    short = {"op": "put_nodes", "configs": [[0.0, 1.0]]}
+    assert "6 values" in error_of(_edit(client, workspace, "narrow.map", short), 422)["message"]
+    wrong = {"op": "put_frames", "index": 0, "configs": {"0": [ORIGIN]}}
+    assert "cannot take" in error_of(_edit(client, workspace, "narrow.map", wrong), 422)["message"]
+    mesh = {
+        "op": "put_multibody",
+        "index": 1,
+        "multibody": {"kind": "passive", "bodies": [{"mesh": "nowhere.g"}]},
+    }
+    assert "nowhere.g" in error_of(_edit(client, workspace, "narrow.env", mesh), 422)["message"]
+    assert error_of(_edit(client, workspace, "robot.g", short), 422)
+    frames = {"op": "put_frames", "index": 5, "configs": {"0": [ORIGIN]}}
+    assert "2 frames" in error_of(_edit(client, workspace, "narrow.path", frames), 422)["message"]
+
+
+def test_the_path_is_checked_again_with_a_dragged_obstacle(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    url = f"{API}/workspaces/{workspace}/scene/path-validity"
+    assert client.get(url, params=OPENED).json()["valid"] == [True, True]
+    body = {**OPENED, "multibodies": {"1": _plate(client, workspace, -0.5)}}
+    response = client.post(url, json=body)
+    assert response.status_code == 200, response.text
+    assert response.json()["valid"] == [False, True]
+    assert client.get(url, params=OPENED).json()["valid"] == [True, True]
+
+
+def test_a_path_frame_is_read_for_editing_and_changed(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    url = f"{API}/workspaces/{workspace}/scene/path-frame"
+    params = {"env": "narrow.env", "path": "narrow.path"}
+    frame = client.get(url, params={**params, "frame": 1}).json()
+    assert frame["frames"] == 2 and frame["configs"]["0"][0] == 6.5 and frame["node_ids"] is None
+    moved = {"op": "put_frames", "index": 1, "configs": {"0": [[1.0, 2.5, 0, 0, 0, 0]]}}
+    assert _edit(client, workspace, "narrow.path", moved).status_code == 200
+    assert client.get(url, params={**params, "frame": 1}).json()["configs"]["0"][:2] == [1.0, 2.5]
+    assert "2 frames" in error_of(client.get(url, params={**params, "frame": 2}), 422)["message"]
+
+
+def test_chosen_components_are_saved_to_a_new_map(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    apart = [[6.5, 3.0, 6.5, 0, 0, 0], [6.5, 3.5, 6.5, 0, 0, 0], [6.0, 3.5, 6.5, 0, 0, 0]]
+    _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": apart})
+    joined = [{"source": 2, "target": 3}, {"source": 3, "target": 4}]
+    assert (
+        _edit(client, workspace, "narrow.map", {"op": "put_edges", "edges": joined}).status_code
+        == 200
+    )
+    url = f"{API}/workspaces/{workspace}/edits/save"
+    body = {"path": "narrow.map", "env": "narrow.env", "revision": 1, "components": [0]}
+    assert "new file" in error_of(client.post(url, json=body), 422)["message"]
+    body["save_as"] = "largest.map"
+    assert client.post(url, json=body).status_code == 200, "the 3-node component"
+    saved = roadmap_format.loads(download(client, workspace, "largest.map").text)
+    assert sorted(saved.ids.tolist()) == [2, 3, 4] and saved.edge_count == 2
+    assert {"path": "narrow.map", "revision": 1, "edits": 2, "stale": False} in _scene(
+        client, workspace
+    )["states"]
+    body |= {"components": [5], "save_as": "none.map"}
+    assert "components 0 to 1" in error_of(client.post(url, json=body), 422)["message"]
