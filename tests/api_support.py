@@ -293,6 +293,17 @@ def fast_passwords(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.fixture
+def scene_workspace(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
+    """An app on SQLite with a user's workspace holding the narrow scene (``scene_files``):
+    the app, the user's token client and the workspace id."""
+    with Api(make_app(tmp_path / "data", None)) as app:
+        client = app.token_client("sceneuser")
+        workspace = app.create_workspace(client)
+        assert upload(client, workspace, scene_files()).status_code == 201
+        yield app, client, workspace
+
+
+@pytest.fixture
 def api(tmp_path: Path, database_url: str | None, fast_passwords: None) -> Iterator[Api]:
     """The app on both databases, started."""
     with Api(make_app(tmp_path / "data", database_url)) as started:

@@ -6,7 +6,6 @@ The route does not depend on the database, so it runs on SQLite only."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +13,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from tests import api_support
-from tests.api_support import API, Api, error_of, files_of, make_app, scene_files, upload
+from tests.api_support import API, Api, error_of, files_of, scene_files, upload
 from vizmo.formats.registry import read, read_environment
 from vizmo.summary import summarize
 
@@ -31,13 +30,7 @@ goal.theta=0
 """
 
 
-@pytest.fixture
-def started(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
-    with Api(make_app(tmp_path / "data", None)) as api:
-        client = api.token_client("editor")
-        workspace = api.create_workspace(client)
-        assert upload(client, workspace, scene_files()).status_code == 201
-        yield api, client, workspace
+started = api_support.scene_workspace
 
 
 def check(

@@ -5,11 +5,10 @@ read back, and a stale save refused with 409 and saved under another name instea
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import json
 from pathlib import Path
 from typing import Any
 
-import pytest
 from fastapi.testclient import TestClient
 
 from tests import api_support
@@ -19,26 +18,19 @@ from tests.api_support import (
     connect,
     download,
     error_of,
-    make_app,
     receive_until,
-    scene_files,
     upload,
 )
 from vizmo.formats import roadmap as roadmap_format
 from vizmo.model import Environment
+from vizmo.scene import decode_roadmap_configs
 
 fast_passwords = api_support.fast_passwords
 OPENED = {"env": "narrow.env", "map": "narrow.map", "path": "narrow.path", "query": "narrow.query"}
 ORIGIN = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 
 
-@pytest.fixture
-def started(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
-    with Api(make_app(tmp_path / "data", None)) as api:
-        client = api.token_client("editor")
-        workspace = api.create_workspace(client)
-        assert upload(client, workspace, scene_files()).status_code == 201
-        yield api, client, workspace
+started = api_support.scene_workspace
 
 
 def _edit(client: TestClient, workspace: str, file: str, edit: dict[str, Any], **extra: Any) -> Any:
@@ -219,7 +211,7 @@ def test_edits_come_over_the_websocket_to_everyone_and_refusals_to_the_sender(
             )
             assert event["payload"]["id"] == "n1"
             assert event["payload"]["edit"]["ids"] == [2]
-            assert event["actor"] == "editor"
+            assert event["actor"] == "sceneuser"
         bad = {**request, "id": "n2", "edit": {"op": "remove_nodes", "ids": [99]}}
         editor_socket.send_json({"type": "scene_edit", "edit": bad})
         error, _ = receive_until(editor_socket, lambda m: m["type"] == "error")
@@ -307,3 +299,90 @@ def test_chosen_components_are_saved_to_a_new_map(started: tuple[Api, TestClient
     )["states"]
     body |= {"components": [5], "save_as": "none.map"}
     assert "components 0 to 1" in error_of(client.post(url, json=body), 422)["message"]
+
+
+def test_meshes_outside_the_workspace_are_refused(
+    started: tuple[Api, TestClient, str], tmp_path: Path
+) -> None:
+    _api, client, workspace = started
+    (tmp_path / "outside.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    text = download(client, workspace, "narrow.env").text
+    for name in ("../../../../outside.obj", str(tmp_path / "outside.obj")):
+        escaped = text.replace("plate.g", name)
+        assert upload(client, workspace, {"escape.env": escaped.encode()}).status_code == 201
+        scene = client.get(f"{API}/workspaces/{workspace}/scene", params={"env": "escape.env"})
+        assert "outside the workspace" in error_of(scene, 422)["message"]
+    plate = _plate(client, workspace, 0.0)
+    plate["bodies"][0]["mesh"] = "../../../../outside.obj"
+    moved = {"op": "put_multibody", "index": 1, "multibody": plate}
+    assert "no mesh" in error_of(_edit(client, workspace, "narrow.env", moved), 422)["message"]
+
+
+def test_misfit_edits_are_refused_and_their_inverses_apply(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    removed = _edit(client, workspace, "narrow.map", {"op": "remove_nodes", "ids": [1, 1]})
+    assert removed.status_code == 200, removed.text
+    assert _edit(client, workspace, "narrow.map", removed.json()["inverse"]).status_code == 200
+    for bad in (
+        {"op": "remove_nodes", "ids": []},
+        {"op": "put_nodes", "ids": [-5], "configs": [ORIGIN]},
+        {"op": "put_nodes", "ids": [2**70], "configs": [ORIGIN]},
+        {"op": "put_edges", "edges": [{"source": 0, "target": 1, "intermediates": [[1.0]]}]},
+        {
+            "op": "batch",
+            "edits": [
+                {"op": "put_nodes", "ids": [7], "configs": [ORIGIN]},
+                {"op": "remove_nodes", "ids": [7]},
+                {"op": "put_edges", "edges": [{"source": 7, "target": 0}]},
+            ],
+        },
+    ):
+        response = _edit(client, workspace, "narrow.map", bad)
+        assert response.status_code == 422, (bad, response.text)
+    nan = {"op": "put_nodes", "configs": [[float("nan"), 0, 0, 0, 0, 0]]}
+    raw = json.dumps({"id": "n", "env": "narrow.env", "file": "narrow.map", "edit": nan})
+    headers = {"Content-Type": "application/json"}
+    sent = client.post(f"{API}/workspaces/{workspace}/edits", content=raw, headers=headers)
+    assert sent.status_code == 422, sent.text
+    box = {"shape": "box", "ranges": [[1, -1], [0, 0]]}
+    refused = _edit(client, workspace, "narrow.env", {"op": "set_boundary", "boundary": box})
+    assert "low < high" in error_of(refused, 422)["message"]
+
+
+def test_a_deleted_nodes_id_is_not_given_again(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    added = _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [ORIGIN]})
+    assert added.json()["edit"]["ids"] == [2]
+    assert _edit(client, workspace, "narrow.map", added.json()["inverse"]).status_code == 200
+    again = _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [ORIGIN]})
+    assert again.json()["edit"]["ids"] == [3]
+
+
+def test_a_new_draft_after_a_discard_gets_fresh_buffers(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    url = f"{API}/workspaces/{workspace}/buffers/roadmap-configs"
+    params = {"env": "narrow.env", "map": "narrow.map"}
+    for x in (1.0, 2.0):
+        moved = {"op": "put_nodes", "ids": [0], "configs": [[x, 0, 0, 0, 0, 0]]}
+        assert _edit(client, workspace, "narrow.map", moved).status_code == 200
+        configs, _ids = decode_roadmap_configs(client.get(url, params=params).content)
+        assert configs[0][0] == x
+        discard = f"{API}/workspaces/{workspace}/edits/discard"
+        assert client.post(discard, params={"path": "narrow.map"}).status_code == 204
+
+
+def test_the_websocket_survives_edits_that_fail(started: tuple[Api, TestClient, str]) -> None:
+    _api, client, workspace = started
+    with connect(client, f"/ws/workspaces/{workspace}") as socket:
+        receive_until(socket, lambda m: m["type"] == "hello")
+        edit = {"op": "remove_query", "index": 0}
+        gone = {"id": "g1", "env": "narrow.env", "file": "gone.query", "edit": edit}
+        socket.send_json({"type": "scene_edit", "edit": gone})
+        error, _ = receive_until(socket, lambda m: m["type"] == "error")
+        assert error["edit_id"] == "g1" and error["error"] == "not_found"
+        socket.send_json({"type": "ping"})
+        receive_until(socket, lambda m: m["type"] == "pong")

@@ -44,13 +44,7 @@ fast_passwords = api_support.fast_passwords
 OPENED = {"env": "narrow.env", "map": "narrow.map", "path": "narrow.path", "query": "narrow.query"}
 
 
-@pytest.fixture
-def started(tmp_path: Path, fast_passwords: None) -> Iterator[tuple[Api, TestClient, str]]:
-    with Api(make_app(tmp_path / "data", None)) as api:
-        client = api.token_client("sceneuser")
-        workspace = api.create_workspace(client)
-        assert upload(client, workspace, scene_files()).status_code == 201
-        yield api, client, workspace
+started = api_support.scene_workspace
 
 
 @pytest.fixture

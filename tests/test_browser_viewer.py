@@ -16,7 +16,7 @@ import av
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import Browser, BrowserContext, FloatRect, Locator, Page
+from playwright.sync_api import Browser, BrowserContext, Page
 
 from tests.api_support import scene_files
 from tests.browser import VIEWPORT, ApiClient, chromium, log_in, scene_report, wait_ready
@@ -250,18 +250,6 @@ def test_the_timeline_scrubs_and_plays(
     page.wait_for_function("() => window.__vizmoTest().frame === 0")
 
 
-def settled_box(page: Page, element: Locator) -> FloatRect:
-    """The element's box once it stops moving (a dialog scales in as it opens)."""
-    last = None
-    for _ in range(50):
-        box = element.bounding_box()
-        if box is not None and box == last:
-            return box
-        last = box
-        page.wait_for_timeout(100)
-    raise AssertionError(f"{element} kept moving: {last}")
-
-
 def download(page: Page, click: Any) -> bytes:
     with page.expect_download(timeout=120_000) as started:
         click()
@@ -425,16 +413,19 @@ def test_the_cspace_plot_shares_the_selection(
     open_scene(page, server, workspaces["tests"], env="two.env", map="two.map")
     page.get_by_role("button", name="C-space").click()
     page.wait_for_function("() => window.__vizmoTest().cspace?.drawnEdges === 6")
-    box = settled_box(page, page.locator("[data-testid=cspace-plot]"))
-    # The plot fits its view to the canvas once the dialog has its size: wait for that too.
-    place = None
+    plot = page.locator("[data-testid=cspace-plot]")
+    # The dialog scales in and centres itself as its content settles, and the plot fits its
+    # view to the canvas once the dialog has its size: wait until both stay put.
+    seen = None
     for _ in range(50):
-        now = scene_report(page, nodes=[5])["cspace"]["nodesOnPlot"][0]
-        if now == place:
+        now = (plot.bounding_box(), scene_report(page, nodes=[5])["cspace"]["nodesOnPlot"][0])
+        if now == seen:
             break
-        place = now
-        page.wait_for_timeout(100)
-    assert place is not None
+        seen = now
+        page.wait_for_timeout(150)
+    assert seen is not None
+    box, place = seen
+    assert box is not None and place is not None
     page.mouse.click(box["x"] + place[0], box["y"] + place[1])
     try:
         page.wait_for_function(
@@ -443,8 +434,9 @@ def test_the_cspace_plot_shares_the_selection(
         )
     except Exception as error:
         report = scene_report(page, nodes=[5])
-        seen = {"selection": report["selection"], "cspace": report["cspace"], "box": box}
-        raise AssertionError(f"the click on node 5 of the plot selected nothing: {seen}") from error
+        found = {"selection": report["selection"], "cspace": report["cspace"], "box": box}
+        message = f"the click on node 5 of the plot selected nothing: {found}"
+        raise AssertionError(message) from error
 
 
 def test_edges_run_through_their_intermediate_configurations(

@@ -73,6 +73,13 @@ export class EditHistory {
     }
   }
 
+  /** Forgets the next undo (or redo) entry: its edit no longer fits the file, so it would fail
+   * again and block the entries below it. */
+  drop(step: "undo" | "redo"): void {
+    if (step === "undo") this.done.pop();
+    else this.undone.pop();
+  }
+
   /** Forgets the entries of a file whose draft was dropped (their inverses no longer fit). */
   forget(file: string): void {
     this.done = this.done.filter((e) => e.file !== file);

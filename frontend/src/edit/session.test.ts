@@ -81,6 +81,28 @@ describe("EditSession", () => {
     expect(session.history.canUndo()).toBe(false);
   });
 
+  it("drops an undo the server refuses, so the ones below it can go on", async () => {
+    const failing = new EditSession("w", () => Promise.reject(new Error("no longer fits")));
+    failing.history.record(
+      {
+        id: "x",
+        connection: null,
+        env: "a.env",
+        file: "a.map",
+        label: "",
+        edit: { op: "remove_nodes", ids: [1] },
+        inverse: { op: "remove_query", index: 0 },
+        revision: 1,
+        version: 1,
+        invalid_nodes: [],
+      },
+      "do",
+      "odd",
+    );
+    await expect(failing.undo()).rejects.toThrow(/no longer fits/);
+    expect(failing.history.canUndo()).toBe(false);
+  });
+
   it("forgets a file's edits when its draft is dropped", async () => {
     const server = fakeServer();
     const session = new EditSession("w", server.send);

@@ -73,13 +73,23 @@ export class EditSession {
       const id = newId();
       this.own.add(id);
       const label = request.step === "do" ? request.label : `${request.step} ${request.label}`;
-      const applied = await this.sender(this.workspace, {
-        id,
-        env: request.env,
-        file: request.file,
-        edit: request.edit,
-        label,
-      });
+      let applied: AppliedEdit;
+      try {
+        applied = await this.sender(this.workspace, {
+          id,
+          env: request.env,
+          file: request.file,
+          edit: request.edit,
+          label,
+        });
+      } catch (error) {
+        // An undo or redo the file no longer takes (others changed what it restores) is dropped.
+        if (request.step !== "do") {
+          this.history.drop(request.step);
+          this.onChange?.();
+        }
+        throw error;
+      }
       this.history.record(applied, request.step, request.label);
       this.onChange?.();
       return applied;

@@ -31,6 +31,9 @@ export class Gizmo {
   private start = new THREE.Matrix4();
   private starts: THREE.Matrix4[] = [];
   private target: GizmoTarget | null = null;
+  /** What was asked for while a drag went on (a reload, a new selection): done after it, so
+   * that the drag still ends in its commit. */
+  private pending: { target: GizmoTarget | null } | null = null;
 
   constructor(camera: THREE.Camera, element: HTMLElement, scene: THREE.Scene) {
     this.controls = new TransformControls(camera, element);
@@ -59,6 +62,11 @@ export class Gizmo {
       const delta = this.delta();
       // A click on a handle moves nothing: no edit.
       if (delta !== null && !delta.equals(IDENTITY)) this.target?.commit(delta);
+      const pending = this.pending;
+      this.pending = null;
+      // After the controls have ended the drag (they do once this event returns).
+      if (pending !== null)
+        queueMicrotask(() => (pending.target ? this.attach(pending.target) : this.detach()));
     });
   }
 
@@ -72,6 +80,10 @@ export class Gizmo {
   }
 
   attach(target: GizmoTarget): void {
+    if (this.controls.dragging) {
+      this.pending = { target };
+      return;
+    }
     this.target = target;
     target.anchor.decompose(this.proxy.position, this.proxy.quaternion, this.proxy.scale);
     this.proxy.scale.set(1, 1, 1);
@@ -87,6 +99,10 @@ export class Gizmo {
   }
 
   detach(): void {
+    if (this.controls.dragging) {
+      this.pending = { target: null };
+      return;
+    }
     this.target = null;
     this.controls.detach();
   }

@@ -194,7 +194,7 @@ export class Viewer {
     this.gizmo = new Gizmo(this.rig.camera, canvas, this.scene);
     this.gizmo.controls.addEventListener("change", () => this.requestRender());
     this.gizmo.controls.addEventListener("dragging-changed", (event) => {
-      this.rig.controls.enabled = !event.value;
+      this.rig.controls.enabled = !event.value && this.boxSelect === null;
     });
     canvas.addEventListener(
       "pointerdown",

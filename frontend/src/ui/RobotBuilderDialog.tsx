@@ -227,14 +227,7 @@ function LinkEditor({
   return (
     <Paper withBorder p="xs">
       <Stack gap={4}>
-        <Group justify="space-between" wrap="nowrap">
-          <Text size="sm" fw={500}>
-            {name}
-          </Text>
-          <Button size="compact-xs" variant="subtle" color="red" onClick={onRemove}>
-            Remove
-          </Button>
-        </Group>
+        <CardTitle name={name} onRemove={onRemove} />
         <Group gap={6} grow wrap="nowrap">
           <Select
             size="xs"
@@ -386,14 +379,7 @@ function JointEditor({
   return (
     <Paper withBorder p="xs">
       <Stack gap={4}>
-        <Group justify="space-between" wrap="nowrap">
-          <Text size="sm" fw={500}>
-            {name}
-          </Text>
-          <Button size="compact-xs" variant="subtle" color="red" onClick={onRemove}>
-            Remove
-          </Button>
-        </Group>
+        <CardTitle name={name} onRemove={onRemove} />
         <Group gap={6} grow wrap="nowrap">
           <Select
             size="xs"
@@ -404,24 +390,18 @@ function JointEditor({
             onChange={(kind) => kind && onChange(withJointKind(joint, kind as JointKind))}
             allowDeselect={false}
           />
-          <Select
-            size="xs"
-            label="Parent"
-            aria-label={`${name} parent`}
-            data={linkData}
-            value={String(joint.parent)}
-            onChange={(v) => v && onChange({ ...joint, parent: Number(v) })}
-            allowDeselect={false}
-          />
-          <Select
-            size="xs"
-            label="Child"
-            aria-label={`${name} child`}
-            data={linkData}
-            value={String(joint.child)}
-            onChange={(v) => v && onChange({ ...joint, child: Number(v) })}
-            allowDeselect={false}
-          />
+          {(["parent", "child"] as const).map((end) => (
+            <Select
+              key={end}
+              size="xs"
+              label={end === "parent" ? "Parent" : "Child"}
+              aria-label={`${name} ${end}`}
+              data={linkData}
+              value={String(joint[end])}
+              onChange={(v) => v && onChange({ ...joint, [end]: Number(v) })}
+              allowDeselect={false}
+            />
+          ))}
         </Group>
         {dofs.map((dof, k) => (
           <Group key={dof} gap={6} grow wrap="nowrap">
@@ -621,5 +601,19 @@ export function RobotBuilderDialog({
         </Grid.Col>
       </Grid>
     </Modal>
+  );
+}
+
+/** A link's or joint's card title, with the button that removes it. */
+function CardTitle({ name, onRemove }: { name: string; onRemove: () => void }) {
+  return (
+    <Group justify="space-between" wrap="nowrap">
+      <Text size="sm" fw={500}>
+        {name}
+      </Text>
+      <Button size="compact-xs" variant="subtle" color="red" onClick={onRemove}>
+        Remove
+      </Button>
+    </Group>
   );
 }

@@ -54,6 +54,7 @@ import { PlannerDialog } from "./PlannerDialog";
 import { RobotBuilderDialog } from "./RobotBuilderDialog";
 import { TextEditorDialog } from "./TextEditor/TextEditorDialog";
 import { growingScene } from "./growingScene";
+import { remapSelection } from "./remapSelection";
 import { queryMarkers } from "../api/queryMarkers";
 import { ScreenshotDialog } from "./ScreenshotDialog";
 import { Timeline } from "./Timeline";
@@ -135,6 +136,9 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
         setOptions(fresh);
         setSelection({ kind: "scene" });
         viewer.setRoadmapStyle({ nodeShape: fresh.nodeShape, nodeSize: fresh.nodeSize });
+      } else {
+        const before = current.current;
+        setSelection((s) => remapSelection(s, before, loaded));
       }
       setPathValidity(null);
       setRoadmapValidity(null);
@@ -319,6 +323,7 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
         (f): f is string => !!f,
       )
     : [];
+  const saidNow = useRef<string | null>(null);
   const onEvent = useRef(editing.onEvent);
   onEvent.current = editing.onEvent;
   useEffect(() => {
@@ -345,7 +350,11 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
           if (shown.current.includes(file)) setVersion((v) => v + 1);
         }
       },
-      (hello) => setUsers(hello.users),
+      (hello) => {
+        setUsers(hello.users);
+        // A new connection: say again what this user has selected.
+        watch.send({ type: "select", selection: { text: saidNow.current } });
+      },
     );
     socket.current = watch;
     return () => {
@@ -356,6 +365,7 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
 
   // Tell the others what this user has selected.
   const said = selectionWords(selection, scene);
+  saidNow.current = said;
   useEffect(() => {
     socket.current?.send({ type: "select", selection: { text: said } });
   }, [said]);

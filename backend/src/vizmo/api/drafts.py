@@ -14,11 +14,13 @@ one); a restart loses unsaved edits, which the event log still lists."""
 
 from __future__ import annotations
 
-import os
+import json
+import secrets
 import threading
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import PurePosixPath
-from typing import Literal
+from typing import Literal, TypeVar
 
 import numpy as np
 from pydantic import BaseModel, Field
@@ -54,6 +56,8 @@ from vizmo.store.names import workspace_path
 from vizmo.store.tables import User
 
 Value = Environment | Roadmap | Path | QuerySet
+MAX_EVENT_BYTES = 8 << 20
+"""JSON of an applied edit (with its inverse), which every client in the workspace gets."""
 WRITABLE = {".env": FileKind.ENVIRONMENT, ".map": FileKind.ROADMAP, ".path": FileKind.PATH}
 WRITABLE[".query"] = FileKind.QUERY
 EDITABLE = {FileKind.ENVIRONMENT, FileKind.PROBLEM, FileKind.ROADMAP, FileKind.PATH}
@@ -124,6 +128,12 @@ class Draft:
     version: int
     env: loaded.LoadedEnvironment | None = None
     """Environment drafts: the value with its collision world (built when first asked)."""
+    generation: str = field(default_factory=lambda: secrets.token_hex(6))
+    """Tells this draft from an earlier one of the same file and revision (discarded, or lost
+    with a restart), in the keys of what is cached from it."""
+    next_id: int = 0
+    """Roadmaps: the least id for new nodes, so an id freed by a deletion is not given again
+    (an undo of that deletion must find its id free)."""
 
 
 class _Drafts:
@@ -177,31 +187,40 @@ def environment(services: Services, found: loaded.Checkout, path: str) -> loaded
     return loaded.environment(services, found, path)
 
 
+Read = TypeVar("Read", Roadmap, Path, QuerySet)
+
+
+def _drafted(
+    services: Services,
+    found: loaded.Checkout,
+    env: loaded.LoadedEnvironment,
+    path: str,
+    *,
+    kind: type[Read],
+    read: Callable[[Services, loaded.Checkout, loaded.LoadedEnvironment, str], Read],
+) -> Read:
+    held = draft(services, found.workspace_id, path)
+    if held is not None and isinstance(held.value, kind):
+        return held.value
+    return read(services, found, env, path)
+
+
 def roadmap(
     services: Services, found: loaded.Checkout, env: loaded.LoadedEnvironment, path: str
 ) -> Roadmap:
-    held = draft(services, found.workspace_id, path)
-    if held is not None and isinstance(held.value, Roadmap):
-        return held.value
-    return loaded.roadmap(services, found, env, path)
+    return _drafted(services, found, env, path, kind=Roadmap, read=loaded.roadmap)
 
 
 def robot_path(
     services: Services, found: loaded.Checkout, env: loaded.LoadedEnvironment, path: str
 ) -> Path:
-    held = draft(services, found.workspace_id, path)
-    if held is not None and isinstance(held.value, Path):
-        return held.value
-    return loaded.robot_path(services, found, env, path)
+    return _drafted(services, found, env, path, kind=Path, read=loaded.robot_path)
 
 
 def queries(
     services: Services, found: loaded.Checkout, env: loaded.LoadedEnvironment, path: str
 ) -> QuerySet:
-    held = draft(services, found.workspace_id, path)
-    if held is not None and isinstance(held.value, QuerySet):
-        return held.value
-    return loaded.queries(services, found, env, path)
+    return _drafted(services, found, env, path, kind=QuerySet, read=loaded.queries)
 
 
 def version(services: Services, found: loaded.Checkout, paths: list[str | None]) -> str:
@@ -211,7 +230,7 @@ def version(services: Services, found: loaded.Checkout, paths: list[str | None])
     for path in paths:
         held = None if path is None else draft(services, found.workspace_id, path)
         if held is not None:
-            parts.append(f"{held.path}@{held.revision}.{held.version}")
+            parts.append(f"{held.path}@{held.revision}.{held.generation}.{held.version}")
     return "|".join(parts)
 
 
@@ -249,7 +268,13 @@ def _start(services: Services, found: loaded.Checkout, name: str, env_path: str)
     kind = kind_of(name)
     if kind not in EDITABLE:
         raise ApiError(422, "invalid", f"{name}: a {kind.value} file cannot be edited here")
-    revision = _head_revision(services, found.workspace_id, name)
+    with services.db.read() as session:
+        head = files.revision(session, found.workspace_id, name, None)
+    revision = head.number
+    if found.heads.get(name) != head.blob:  # saved meanwhile: read it as of that revision
+        found = loaded.checkout(services, found.workspace_id)
+    if found.heads.get(name) != head.blob:
+        raise ApiError(409, "conflict", f"{name} is being saved; try the edit again")
     if kind in (FileKind.ENVIRONMENT, FileKind.PROBLEM):
         env = loaded.environment(services, found, name)
         return Draft(name, revision, env.environment, 0, env)
@@ -276,7 +301,8 @@ def _new_meshes(
     folder = PurePosixPath(env_path).parent
     for name in missing:
         local = found.folder / folder / name
-        if not os.path.normpath(local).startswith(str(found.folder)) or not local.is_file():
+        inside = local.resolve().is_relative_to(found.folder.resolve())
+        if not inside or not local.is_file():
             raise ApiError(422, "invalid", f"no mesh {name!r} next to {env_path}")
         try:
             meshes[name] = load_mesh(local)
@@ -335,6 +361,23 @@ def _check_roadmap_edit(env: loaded.LoadedEnvironment, after: Roadmap, applied: 
     return [i for i, ok in zip(put_ids, valid.tolist(), strict=True) if not ok]
 
 
+def _numbered(edit: Edit, next_id: int) -> tuple[Edit, int]:
+    """The edit with ids given to the new nodes it asks for (``ids`` null), from ``next_id``
+    on; and the next id after them."""
+    if isinstance(edit, Batch):
+        steps = []
+        for step in edit.edits:
+            done, next_id = _numbered(step, next_id)
+            steps.append(done)
+        return edit.model_copy(update={"edits": steps}), next_id
+    if isinstance(edit, PutNodes) and edit.ids is None:
+        ids = list(range(next_id, next_id + len(edit.configs)))
+        return edit.model_copy(update={"ids": ids}), next_id + len(ids)
+    if isinstance(edit, PutNodes) and edit.ids:
+        return edit, max(next_id, max(edit.ids) + 1)
+    return edit, next_id
+
+
 def apply(
     services: Services,
     workspace_id: str,
@@ -348,22 +391,27 @@ def apply(
         found = loaded.checkout(services, workspace_id)
         key = (workspace_id, workspace_path(request.file))
         current = store.items.get(key) or _start(services, found, key[1], request.env)
+        edit = request.edit
+        next_id = current.next_id
+        if isinstance(current.value, Roadmap):
+            known = int(current.value.ids.max()) + 1 if len(current.value.ids) else 0
+            next_id = max(next_id, known)
+            edit, next_id = _numbered(edit, next_id)
         try:
-            value, applied, inverse = apply_edit(current.value, request.edit)
-        except EditError as error:
+            value, applied, inverse = apply_edit(current.value, edit)
+            invalid: list[int] = []
+            env = None
+            if isinstance(value, Environment):
+                assert isinstance(current.value, Environment)
+                value = _new_meshes(found, current.path, current.value, value)
+                if any(isinstance(s, PutMultibody) for s in _steps(applied)):
+                    _check_structure(value)
+                env = loaded.LoadedEnvironment(current.path, value)
+            elif isinstance(value, Roadmap):
+                scene_env = environment(services, found, request.env)
+                invalid = _check_roadmap_edit(scene_env, value, applied)
+        except (EditError, ValueError, OverflowError) as error:
             raise ApiError(422, "invalid", f"{current.path}: {error}") from None
-        invalid: list[int] = []
-        env = None
-        if isinstance(value, Environment):
-            assert isinstance(current.value, Environment)
-            value = _new_meshes(found, current.path, current.value, value)
-            if any(isinstance(s, PutMultibody) for s in _steps(applied)):
-                _check_structure(value)
-            env = loaded.LoadedEnvironment(current.path, value)
-        elif isinstance(value, Roadmap):
-            scene_env = environment(services, found, request.env)
-            invalid = _check_roadmap_edit(scene_env, value, applied)
-        store.items[key] = replace(current, value=value, version=current.version + 1, env=env)
         event = AppliedEdit(
             id=request.id,
             connection=connection,
@@ -376,7 +424,18 @@ def apply(
             version=current.version + 1,
             invalid_nodes=invalid,
         )
-        services.publish(workspace_id, "scene_edit", user, event.model_dump(mode="json"))
+        payload = event.model_dump(mode="json")
+        if len(json.dumps(payload)) > MAX_EVENT_BYTES:
+            raise ApiError(
+                413,
+                "too_large",
+                f"the edit and its undo come to more than {MAX_EVENT_BYTES >> 20} MiB, too "
+                "much to send to everyone: edit fewer at once",
+            )
+        store.items[key] = replace(
+            current, value=value, version=current.version + 1, env=env, next_id=next_id
+        )
+        services.publish(workspace_id, "scene_edit", user, payload)
         return event
 
 

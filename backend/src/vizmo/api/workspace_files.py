@@ -20,6 +20,7 @@ from typing import Any, TypeVar
 
 from vizmo.collision import CollisionWorld
 from vizmo.errors import FormatError
+from vizmo.formats import env as env_format
 from vizmo.formats import query as query_format
 from vizmo.formats.registry import read_environment, read_path, read_roadmap
 from vizmo.model import Environment, QuerySet, Roadmap
@@ -154,11 +155,28 @@ def _read(found: Checkout, path: str, reader: Callable[[Path], T]) -> T:
         ) from None
 
 
+def contained_geometry(environment: Environment, root: Path) -> None:
+    """Load the meshes of an environment read from a checkout, if every one is inside the
+    checkout: a file may not name a mesh elsewhere on the server (``../..``, ``/etc``)."""
+    folder = Path(environment.folder or root)
+    inside = root.resolve()
+    for name in env_format.mesh_names(environment):
+        if not (folder / name).resolve().is_relative_to(inside):
+            raise ApiError(422, "invalid", f"the mesh {name!r} is outside the workspace")
+    env_format.load_geometry(environment)
+
+
 def environment(services: Services, found: Checkout, path: str) -> LoadedEnvironment:
     name = workspace_path(path)
+
+    def read(local: Path) -> Environment:
+        environment = read_environment(local, load_geometry=False)
+        contained_geometry(environment, found.folder)
+        return environment
+
     return _cache(services).get(
         ("env", found.workspace_id, found.fingerprint, name),
-        lambda: LoadedEnvironment(name, _read(found, name, read_environment)),
+        lambda: LoadedEnvironment(name, _read(found, name, read)),
     )
 
 

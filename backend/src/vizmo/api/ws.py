@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
+import logging
 import secrets
 from typing import Any
 from urllib.parse import urlsplit
@@ -23,6 +24,7 @@ from starlette.concurrency import run_in_threadpool
 
 from vizmo.errors import FormatError
 from vizmo.store import events
+from vizmo.store.errors import StoreError
 from vizmo.store.tables import Role, User
 
 from . import drafts
@@ -40,10 +42,11 @@ from .messages import (
     SelectionChanged,
     SelectMessage,
 )
-from .problems import ApiError
+from .problems import ApiError, from_store
 from .services import Services, websocket_services
 
 router = APIRouter()
+log = logging.getLogger(__name__)
 POLL_SECONDS = 1.0
 """How often a connection looks for events written by other processes."""
 HEARTBEAT_SECONDS = 20.0
@@ -156,25 +159,33 @@ class _Connection:
             self.services.publish, self.workspace_id, "selection", self.caller.user, payload
         )
 
+    def _apply(self, request: EditRequest) -> None:
+        # The role as it is now: a member made a viewer (or removed) meanwhile edits no more.
+        check_access(self.services, self.workspace_id, self.caller.user, Role.EDITOR)
+        drafts.apply(self.services, self.workspace_id, self.caller.user, request, self.id)
+
     async def edit(self, request: EditRequest) -> None:
         """Apply an edit to its draft; the event announcing it reaches everyone, a refusal
-        only the sender."""
+        only the sender (whose connection stays open, whatever went wrong)."""
         try:
-            await run_in_threadpool(
-                drafts.apply,
-                self.services,
-                self.workspace_id,
-                self.caller.user,
-                request,
-                self.id,
-            )
+            await run_in_threadpool(self._apply, request)
         except ApiError as error:
             await self.send(
                 ErrorMessage(error=error.error, message=error.message, edit_id=request.id)
             )
+        except StoreError as error:
+            refused = from_store(error)
+            await self.send(
+                ErrorMessage(error=refused.error, message=refused.message, edit_id=request.id)
+            )
         except FormatError as error:
             await self.send(
                 ErrorMessage(error="format_error", message=str(error), edit_id=request.id)
+            )
+        except Exception:
+            log.exception("edit %s of %s failed", request.id, self.workspace_id)
+            await self.send(
+                ErrorMessage(error="internal", message="the edit failed", edit_id=request.id)
             )
 
 

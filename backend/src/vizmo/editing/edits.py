@@ -10,7 +10,11 @@ from pydantic import BaseModel, Field
 
 from vizmo.model.environment import Boundary, MultiBody
 
-Rows = list[list[float]]
+Value = Annotated[float, Field(allow_inf_nan=False)]
+Rows = list[list[Value]]
+NodeId = Annotated[int, Field(ge=0, lt=2**32)]
+"""Roadmap node ids: what the map files and the viewer's buffers hold."""
+Pair = tuple[NodeId, NodeId]
 
 
 class PutMultibody(BaseModel):
@@ -40,9 +44,9 @@ class PutNodes(BaseModel):
     are added. ``ids`` null: new nodes, numbered after the largest id."""
 
     op: Literal["put_nodes"] = "put_nodes"
-    ids: list[int] | None = None
+    ids: list[NodeId] | None = None
     configs: Rows
-    info: list[list[int]] | None = Field(
+    info: list[list[Annotated[int, Field(ge=-(2**31), lt=2**31)]]] | None = Field(
         default=None, description="legacy maps: the InfoCfg integers of each node"
     )
 
@@ -51,15 +55,15 @@ class RemoveNodes(BaseModel):
     """Delete roadmap nodes and every edge that touches them."""
 
     op: Literal["remove_nodes"] = "remove_nodes"
-    ids: list[int]
+    ids: list[NodeId] = Field(min_length=1)
 
 
 class EdgeRow(BaseModel):
     """One directed edge of a roadmap, between node ids."""
 
-    source: int
-    target: int
-    weight: float | None = Field(
+    source: NodeId
+    target: NodeId
+    weight: Value | None = Field(
         default=None, description="null: the distance between the two configurations"
     )
     planner: int = Field(default=-1, description="the local planner's index (legacy maps)")
@@ -71,7 +75,7 @@ class PutEdges(BaseModel):
     lists its pairs so (as PRM maps do), else once."""
 
     op: Literal["put_edges"] = "put_edges"
-    edges: list[EdgeRow]
+    edges: list[EdgeRow] = Field(min_length=1)
     both_ways: bool | None = None
     check: bool = Field(
         default=True,
@@ -83,15 +87,15 @@ class RemoveEdges(BaseModel):
     """Delete every edge between each pair of node ids, in either direction."""
 
     op: Literal["remove_edges"] = "remove_edges"
-    pairs: list[tuple[int, int]]
+    pairs: list[Pair] = Field(min_length=1)
 
 
 class MergeNodes(BaseModel):
     """Merge nodes into ``keep``: it takes over their neighbours, and they go."""
 
     op: Literal["merge_nodes"] = "merge_nodes"
-    keep: int
-    ids: list[int] = Field(min_length=1)
+    keep: NodeId
+    ids: list[NodeId] = Field(min_length=1)
 
 
 class PutFrames(BaseModel):
@@ -102,7 +106,7 @@ class PutFrames(BaseModel):
     index: int = Field(ge=0)
     configs: dict[int, Rows]
     insert: bool = False
-    node_ids: dict[int, list[int]] | None = Field(
+    node_ids: dict[int, list[Annotated[int, Field(ge=-1, lt=2**32)]]] | None = Field(
         default=None, description="the roadmap nodes the frames stand on (-1: none)"
     )
 

@@ -76,7 +76,12 @@ def _put_nodes(roadmap: Roadmap, edit: PutNodes) -> Applied:
         raise EditError(f"{len(ids)} node ids for {len(configs)} configurations")
     if len(np.unique(ids)) != len(ids):
         raise EditError("a node id is given twice")
-    info = None if edit.info is None else np.asarray(edit.info, np.int64).reshape(len(ids), -1)
+    info = None
+    if edit.info is not None:
+        width = 0 if roadmap.node_info is None else roadmap.node_info.shape[1]
+        if len(edit.info) != len(ids) or any(len(row) != width for row in edit.info):
+            raise EditError(f"give {width} info integers for each of the {len(ids)} nodes")
+        info = np.asarray(edit.info, np.int64).reshape(len(ids), width)
     known = _known(roadmap, ids)
     old = rows_of(roadmap, ids[known])
     new_configs = roadmap.configs.copy()
@@ -182,8 +187,13 @@ def _put_edges(roadmap: Roadmap, edit: PutEdges) -> Applied:
     ends = rows_of(roadmap, [i for r in rows for i in (r.source, r.target)]).reshape(-1, 2)
     if _pair_mask(roadmap, ends).any():
         raise EditError("those nodes are joined already")
+    if len({(r.source, r.target) for r in rows}) < len(rows):
+        raise EditError("an edge is given twice")
     width = roadmap.configs.shape[1]
-    middles = [np.asarray(r.intermediates, np.float64).reshape(-1, width) for r in rows]
+    middles = [
+        _configs(roadmap, r.intermediates) if r.intermediates else np.zeros((0, width))
+        for r in rows
+    ]
     lengths = np.array([len(m) for m in middles], np.int64)
     offsets = roadmap.intermediate_offsets
     changed = roadmap.model_copy(
@@ -201,6 +211,7 @@ def _put_edges(roadmap: Roadmap, edit: PutEdges) -> Applied:
 
 
 def _remove_nodes(roadmap: Roadmap, edit: RemoveNodes) -> Applied:
+    edit = edit.model_copy(update={"ids": list(dict.fromkeys(edit.ids))})
     rows = rows_of(roadmap, edit.ids)
     gone = np.zeros(len(roadmap.ids), bool)
     gone[rows] = True

@@ -5,7 +5,7 @@
  * second while dragging, the colliding bodies red and the pairs listed. `onCommit` gets the
  * configuration settled on (a released drag or slider, a typed number): one edit.
  */
-import { Badge, Group, SegmentedControl, Stack, Text } from "@mantine/core";
+import { Badge, Group, Stack, Text } from "@mantine/core";
 import { useEffect, useMemo, useRef, useState } from "react";
 import type { SceneDof } from "@vizmo/shared-schema";
 import { checkCollision } from "../../api/edits";
@@ -17,6 +17,7 @@ import { bodiesNamed, robotMultibody, standingConfigs } from "../../edit/sceneBo
 import { LatestThrottle } from "../../edit/throttle";
 import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
+import { GizmoModes } from "./Act";
 import { DofFields } from "./DofFields";
 
 interface Check {
@@ -133,18 +134,7 @@ export function ConfigEditor({
 
   return (
     <Stack gap="xs" data-testid="config-editor">
-      {free && (
-        <SegmentedControl
-          size="xs"
-          value={mode}
-          onChange={(v) => setMode(v as GizmoMode | "off")}
-          data={[
-            { value: "translate", label: "Move" },
-            { value: "rotate", label: "Turn" },
-            { value: "off", label: "No gizmo" },
-          ]}
-        />
-      )}
+      {free && <GizmoModes mode={mode} onMode={setMode} />}
       <DofFields
         dofs={dofs}
         values={shown}

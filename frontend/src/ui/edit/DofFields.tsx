@@ -65,13 +65,10 @@ export function DofFields({
                 max={bounded(dof) ? shownValue(dof, dof.upper) : undefined}
                 onBlur={(e) => {
                   const typed = Number.parseFloat(e.currentTarget.value);
-                  if (Number.isFinite(typed) && typed !== value) put(i, typed, true);
+                  if (Number.isFinite(typed) && typed !== Number(value.toFixed(4)))
+                    put(i, typed, true);
                 }}
-                onKeyDown={(e) => {
-                  if (e.key !== "Enter") return;
-                  const typed = Number.parseFloat(e.currentTarget.value);
-                  if (Number.isFinite(typed)) put(i, typed, true);
-                }}
+                onKeyDown={(e) => e.key === "Enter" && e.currentTarget.blur()}
                 style={{ flex: 1 }}
               />
             </Group>

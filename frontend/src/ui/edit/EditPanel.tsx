@@ -4,16 +4,7 @@
  * configuration), nodes (connect, merge, delete), an edge; the path's current frame; a
  * query's waypoints; the environment as a whole when nothing is selected.
  */
-import {
-  Button,
-  Divider,
-  Group,
-  SegmentedControl,
-  Select,
-  Stack,
-  Text,
-  Title,
-} from "@mantine/core";
+import { Divider, Group, SegmentedControl, Select, Stack, Text, Title } from "@mantine/core";
 import { useEffect, useState } from "react";
 import { getPathFrame, type PathFrame } from "../../api/edits";
 import { errorText } from "../../api/http";
@@ -37,6 +28,7 @@ import type { TreeSelection } from "../viewState";
 import { ConfigEditor } from "./ConfigEditor";
 import { EnvironmentEditor } from "./EnvironmentEditor";
 import { ObstacleEditor } from "./ObstacleEditor";
+import { Act } from "./Act";
 import type { SaveAsTarget } from "./SaveControls";
 import type { Editing } from "./useEditing";
 
@@ -121,14 +113,12 @@ function RobotPose({
       />
       <Group gap="xs">
         {files.map && roadmapRobot === robot && (
-          <Button size="compact-xs" onClick={() => void editing.run(addNodes(files.map!, [pose]))}>
+          <Act primary onClick={() => void editing.run(addNodes(files.map!, [pose]))}>
             Add a node here
-          </Button>
+          </Act>
         )}
         {files.query && (
-          <Button
-            size="compact-xs"
-            variant="default"
+          <Act
             onClick={() =>
               void editing.run(
                 putQuery(files.query!, queries.length, { [String(robot)]: [pose, pose] }, true),
@@ -136,7 +126,7 @@ function RobotPose({
             }
           >
             New query from here
-          </Button>
+          </Act>
         )}
       </Group>
       {files.query && queries.length > 0 && (
@@ -150,10 +140,8 @@ function RobotPose({
             data={queries.map((_, q) => ({ value: String(q), label: `query ${q + 1}` }))}
           />
           {(["start", "before goal", "goal"] as const).map((at) => (
-            <Button
+            <Act
               key={at}
-              size="compact-xs"
-              variant="default"
               onClick={() => {
                 const waypoints = withWaypoint(at);
                 if (waypoints !== null)
@@ -161,7 +149,7 @@ function RobotPose({
               }}
             >
               {at === "before goal" ? "add waypoint" : `set ${at}`}
-            </Button>
+            </Act>
           ))}
         </Group>
       )}
@@ -185,17 +173,15 @@ function NodeEditor({ props, row }: { props: EditPanelProps; row: number }) {
         liveCollision={liveCollision}
         onCommit={(config) => void editing.run(moveNode(map, id, config))}
       />
-      <Button
-        size="compact-xs"
-        color="red"
-        variant="light"
+      <Act
+        danger
         onClick={() => {
           props.onSelect({ kind: "roadmap" });
           void editing.run(removeNodes(map, [id]));
         }}
       >
         Delete the node
-      </Button>
+      </Act>
     </Stack>
   );
 }
@@ -210,16 +196,14 @@ function NodesEditor({ props, rows }: { props: EditPanelProps; rows: number[] })
       <Title order={6}>{ids.length} nodes selected</Title>
       <Text size="xs">{ids.join(", ")}</Text>
       <Group gap="xs">
-        <Button
-          size="compact-xs"
+        <Act
+          primary
           disabled={ids.length !== 2}
           onClick={() => void editing.run(connectNodes(map, keep!, others[0]!))}
         >
           Connect the two
-        </Button>
-        <Button
-          size="compact-xs"
-          variant="default"
+        </Act>
+        <Act
           disabled={ids.length < 2}
           onClick={() => {
             props.onSelect({ kind: "roadmap" });
@@ -227,18 +211,16 @@ function NodesEditor({ props, rows }: { props: EditPanelProps; rows: number[] })
           }}
         >
           Merge into {keep}
-        </Button>
-        <Button
-          size="compact-xs"
-          color="red"
-          variant="light"
+        </Act>
+        <Act
+          danger
           onClick={() => {
             props.onSelect({ kind: "roadmap" });
             void editing.run(removeNodes(map, ids));
           }}
         >
           Delete them
-        </Button>
+        </Act>
       </Group>
     </Stack>
   );
@@ -252,10 +234,8 @@ function EdgeEditor({ props, row }: { props: EditPanelProps; row: number }) {
     nodeId(scene, edges[2 * row + 1]!),
   ];
   return (
-    <Button
-      size="compact-xs"
-      color="red"
-      variant="light"
+    <Act
+      danger
       data-testid="delete-edge"
       onClick={() => {
         props.onSelect({ kind: "roadmap" });
@@ -263,7 +243,7 @@ function EdgeEditor({ props, row }: { props: EditPanelProps; row: number }) {
       }}
     >
       Delete edge {pair[0]}–{pair[1]}
-    </Button>
+    </Act>
   );
 }
 
@@ -274,6 +254,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
   const [failed, setFailed] = useState<string | null>(null);
   useEffect(() => {
     if (playing) return;
+    setFailed(null);
     const abort = new AbortController();
     getPathFrame(scene.workspace, scene.files, frame, abort.signal).then(
       (f) => !abort.signal.aborted && setLoaded(f),
@@ -308,22 +289,16 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
         onCommit={(config) => void editing.run(putFrames(file, frame, rows(config), false))}
       />
       <Group gap="xs">
-        <Button
-          size="compact-xs"
-          variant="default"
-          onClick={() => void editing.run(putFrames(file, frame + 1, rows(here), true))}
-        >
+        <Act onClick={() => void editing.run(putFrames(file, frame + 1, rows(here), true))}>
           Insert a copy after
-        </Button>
-        <Button
-          size="compact-xs"
-          color="red"
-          variant="light"
+        </Act>
+        <Act
+          danger
           disabled={loaded.frames <= 1}
           onClick={() => void editing.run(removeFrames(file, frame, 1))}
         >
           Delete the frame
-        </Button>
+        </Act>
       </Group>
     </Stack>
   );
@@ -365,9 +340,7 @@ function QueryEditor({ props, index }: { props: EditPanelProps; index: number })
         }
       />
       <Group gap="xs">
-        <Button
-          size="compact-xs"
-          variant="default"
+        <Act
           onClick={() => {
             const next = [...rows];
             next.splice(at + 1, 0, rows[at]!);
@@ -376,10 +349,8 @@ function QueryEditor({ props, index }: { props: EditPanelProps; index: number })
           }}
         >
           Add a waypoint after
-        </Button>
-        <Button
-          size="compact-xs"
-          variant="default"
+        </Act>
+        <Act
           disabled={rows.length <= 2}
           onClick={() =>
             void editing.run(
@@ -388,18 +359,16 @@ function QueryEditor({ props, index }: { props: EditPanelProps; index: number })
           }
         >
           Delete the waypoint
-        </Button>
-        <Button
-          size="compact-xs"
-          color="red"
-          variant="light"
+        </Act>
+        <Act
+          danger
           onClick={() => {
             props.onSelect({ kind: "scene" });
             void editing.run(removeQuery(file, index));
           }}
         >
           Delete the query
-        </Button>
+        </Act>
       </Group>
     </Stack>
   );
@@ -453,13 +422,9 @@ export function EditPanel(props: EditPanelProps) {
   } else if (selection.kind === "component" && scene.files.map) {
     const map = scene.files.map;
     content = (
-      <Button
-        size="compact-xs"
-        variant="default"
-        onClick={() => props.onSaveAs({ path: map, components: [selection.index] })}
-      >
+      <Act onClick={() => props.onSaveAs({ path: map, components: [selection.index] })}>
         Save component {selection.index} as a new map…
-      </Button>
+      </Act>
     );
   } else if (selection.kind === "path" && scene.files.path && !document.path?.link_poses) {
     content = <PathFrameEditor props={props} />;

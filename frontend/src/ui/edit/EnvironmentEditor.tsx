@@ -109,7 +109,8 @@ export function EnvironmentEditor({
                 decimalScale={4}
                 onBlur={(e) => {
                   const typed = Number.parseFloat(e.currentTarget.value);
-                  if (Number.isFinite(typed) && typed !== range[end]) setRange(axis, end, typed);
+                  if (Number.isFinite(typed) && typed !== Number(range[end].toFixed(4)))
+                    setRange(axis, end, typed);
                 }}
                 onKeyDown={(e) => e.key === "Enter" && e.currentTarget.blur()}
                 style={{ flex: 1 }}

@@ -4,16 +4,7 @@
  * drags it, the backend checks the robots against it where it is (live collision): along the
  * whole path when one is shown (the timeline's red marks follow), else where the robots stand.
  */
-import {
-  Button,
-  ColorInput,
-  Group,
-  NumberInput,
-  SegmentedControl,
-  Stack,
-  Text,
-  Title,
-} from "@mantine/core";
+import { ColorInput, Group, NumberInput, Stack, Text, Title } from "@mantine/core";
 import { useEffect, useMemo, useState } from "react";
 import type { MultiBody, Transform } from "@vizmo/shared-schema";
 import { checkCollision, checkPathWith, type Overlay } from "../../api/edits";
@@ -34,6 +25,7 @@ import { LatestThrottle } from "../../edit/throttle";
 import { hexToRgb, rgbToHex } from "../../scene/colors";
 import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
+import { Act, GizmoModes } from "./Act";
 import type { Editing } from "./useEditing";
 
 const DEGREES = 180 / Math.PI;
@@ -132,16 +124,7 @@ export function ObstacleEditor({
   return (
     <Stack gap="xs" data-testid="obstacle-editor">
       <Title order={6}>Edit {nameOf(multibody, index)}</Title>
-      <SegmentedControl
-        size="xs"
-        value={mode}
-        onChange={(v) => setMode(v as GizmoMode | "off")}
-        data={[
-          { value: "translate", label: "Move" },
-          { value: "rotate", label: "Turn" },
-          { value: "off", label: "No gizmo" },
-        ]}
-      />
+      <GizmoModes mode={mode} onMode={setMode} />
       {(["position", "rotation"] as const).map((axis) => (
         <Group gap={4} key={axis} wrap="nowrap">
           <Text size="xs" w={56}>
@@ -158,7 +141,7 @@ export function ObstacleEditor({
                 decimalScale={4}
                 onBlur={(e) => {
                   const typed = Number.parseFloat(e.currentTarget.value);
-                  if (Number.isFinite(typed) && Math.abs(typed - value) > 1e-9)
+                  if (Number.isFinite(typed) && typed !== Number(value.toFixed(4)))
                     place(axis, k, typed);
                 }}
                 onKeyDown={(e) => e.key === "Enter" && e.currentTarget.blur()}
@@ -179,21 +162,12 @@ export function ObstacleEditor({
         }}
       />
       <Group gap="xs">
-        <Button
-          size="compact-xs"
-          variant="default"
-          onClick={() => void editing.run(duplicateMultibody(env, file, index, [step, 0, 0]))}
-        >
+        <Act onClick={() => void editing.run(duplicateMultibody(env, file, index, [step, 0, 0]))}>
           Duplicate
-        </Button>
-        <Button
-          size="compact-xs"
-          color="red"
-          variant="light"
-          onClick={() => void editing.run(removeMultibody(env, file, index))}
-        >
+        </Act>
+        <Act danger onClick={() => void editing.run(removeMultibody(env, file, index))}>
           Delete
-        </Button>
+        </Act>
       </Group>
       {failed && (
         <Text size="xs" c="red">

@@ -64,7 +64,8 @@ export function useEditing(
 ): Editing {
   const session = useMemo(() => new EditSession(workspace), [workspace]);
   const [revision, setRevision] = useState(0);
-  const [environment, setEnvironment] = useState<EnvironmentModel | null>(null);
+  /** The environment model, with the scene version it was fetched for. */
+  const [model, setModel] = useState<{ version: string; model: EnvironmentModel } | null>(null);
   const [log, setLog] = useState<EditLogEntry[]>([]);
   const [invalidNodes, setInvalidNodes] = useState<Map<string, Set<number>>>(new Map());
   const [conflict, setConflict] = useState<Conflict | null>(null);
@@ -82,12 +83,15 @@ export function useEditing(
   useEffect(() => {
     if (!canEdit || scene === null) return;
     const abort = new AbortController();
+    const version = scene.version;
     getEnvironment(workspace, scene.files.env, abort.signal).then(
-      (model) => !abort.signal.aborted && setEnvironment(model),
+      (fetched) => !abort.signal.aborted && setModel({ version, model: fetched }),
       (e: unknown) => !abort.signal.aborted && error.current(errorText(e)),
     );
     return () => abort.abort();
   }, [workspace, scene, canEdit]);
+  // Only the model of the scene shown: edits built from an older one would undo newer edits.
+  const environment = model !== null && model.version === scene?.version ? model.model : null;
 
   const env = scene?.files.env ?? null;
   const run = useCallback(

@@ -98,7 +98,7 @@ def _environment_text(
     wanted = set(env_format.mesh_names(environment))
     saved = _saved_meshes(services, found, name)
     environment.meshes.update({mesh: saved[mesh] for mesh in wanted & saved.keys()})
-    env_format.load_geometry(environment)
+    loaded.contained_geometry(environment, found.folder)
     return environment
 
 
