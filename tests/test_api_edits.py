@@ -18,7 +18,9 @@ from tests.api_support import (
     connect,
     download,
     error_of,
+    make_app,
     receive_until,
+    scene_files,
     upload,
 )
 from vizmo.formats import roadmap as roadmap_format
@@ -386,3 +388,31 @@ def test_the_websocket_survives_edits_that_fail(started: tuple[Api, TestClient, 
         assert error["edit_id"] == "g1" and error["error"] == "not_found"
         socket.send_json({"type": "ping"})
         receive_until(socket, lambda m: m["type"] == "pong")
+
+
+def test_drafts_are_read_back_from_the_event_log_after_a_restart(
+    tmp_path: Path, fast_passwords: None
+) -> None:
+    data = tmp_path / "data"
+    with Api(make_app(data, None)) as first:
+        client = first.token_client("sceneuser")
+        workspace = first.create_workspace(client)
+        assert upload(client, workspace, scene_files()).status_code == 201
+        token = client.headers["Authorization"]
+        for config in ([0.0, 3.0, 0, 0, 0, 0], [6.5, 3.0, 6.5, 0, 0, 0]):
+            _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [config]})
+        removed = {"op": "remove_nodes", "ids": [2]}
+        assert _edit(client, workspace, "narrow.map", removed).status_code == 200
+        _edit(client, workspace, "narrow.query", {"op": "remove_query", "index": 0})
+        discard = f"{API}/workspaces/{workspace}/edits/discard"
+        assert client.post(discard, params={"path": "narrow.query"}).status_code == 204
+    with Api(make_app(data, None)) as second:
+        client = second.client
+        client.headers["Authorization"] = token
+        scene = _scene(client, workspace)
+        assert scene["document"]["roadmap"]["nodes"] == 3
+        assert {"path": "narrow.map", "revision": 1, "edits": 3, "stale": False} in scene["states"]
+        assert len(scene["document"]["queries"]) == 1
+        # Ids go on after the largest ever given (node 2 was deleted).
+        again = _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [ORIGIN]})
+        assert again.json()["edit"]["ids"] == [4]

@@ -10,7 +10,8 @@ from: if the file got another revision meanwhile, the save is a 409 and the draf
 (save it under another name, or discard it).
 
 Drafts live in the memory of the API process that applied them (the default deployment has
-one); a restart loses unsaved edits, which the event log still lists."""
+one). After a restart they are read back from the event log (the edits announced since each
+file's newest revision, applied again); a stale draft's edits stay in the log only."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from pathlib import PurePosixPath
 from typing import Literal, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, ValidationError
 
 from vizmo.api import workspace_files as loaded
 from vizmo.api.problems import ApiError
@@ -51,7 +52,7 @@ from vizmo.kinematics.forward import KinematicTree
 from vizmo.model import Environment, EnvironmentVariant, MultiBody, Path, QuerySet, Roadmap
 from vizmo.model.dofs import dof_layout
 from vizmo.scene.positions import components_by_size
-from vizmo.store import files
+from vizmo.store import events, files
 from vizmo.store.names import workspace_path
 from vizmo.store.tables import User
 
@@ -141,6 +142,8 @@ class _Drafts:
         self.items: dict[tuple[str, str], Draft] = {}
         self.locks: dict[str, threading.RLock] = {}
         self.guard = threading.Lock()
+        self.restored: set[str] = set()
+        """Workspaces whose drafts this process has read back from the event log."""
 
     def lock(self, workspace_id: str) -> threading.RLock:
         with self.guard:
@@ -156,7 +159,10 @@ def _drafts(services: Services) -> _Drafts:
 
 
 def draft(services: Services, workspace_id: str, path: str) -> Draft | None:
-    return _drafts(services).items.get((workspace_id, workspace_path(path)))
+    store = _drafts(services)
+    if workspace_id not in store.restored:
+        _restore(services, workspace_id)
+    return store.items.get((workspace_id, workspace_path(path)))
 
 
 def file_states(services: Services, workspace_id: str, paths: list[str]) -> list[FileState]:
@@ -361,6 +367,60 @@ def _check_roadmap_edit(env: loaded.LoadedEnvironment, after: Roadmap, applied: 
     return [i for i, ok in zip(put_ids, valid.tolist(), strict=True) if not ok]
 
 
+def _edited(
+    services: Services, found: loaded.Checkout, current: Draft, edit: Edit
+) -> tuple[Value, Edit, Edit, loaded.LoadedEnvironment | None]:
+    """The draft's value after an edit, the edit as applied, its inverse, and (environments)
+    the value with its own collision world."""
+    value, applied, inverse = apply_edit(current.value, edit)
+    if not isinstance(value, Environment):
+        return value, applied, inverse, None
+    assert isinstance(current.value, Environment)
+    value = _new_meshes(found, current.path, current.value, value)
+    if any(isinstance(s, PutMultibody) for s in _steps(applied)):
+        _check_structure(value)
+    return value, applied, inverse, loaded.LoadedEnvironment(current.path, value)
+
+
+def _restore(services: Services, workspace_id: str) -> None:
+    """The drafts of a workspace as the event log has them (after a restart, say): the
+    edits announced since each file's newest revision, applied again in order. Edits of an
+    older revision (a draft that went stale) stay only in the log."""
+    store = _drafts(services)
+    with store.lock(workspace_id):
+        if workspace_id in store.restored:
+            return
+        # Marked first: reading a roadmap's environment asks for drafts again.
+        store.restored.add(workspace_id)
+        with services.db.read() as session:
+            found_events = events.of_kinds(session, workspace_id, ["scene_edit", "draft_discarded"])
+            heads = {i.path: i.number for i in files.list_files(session, workspace_id)}
+        found = loaded.checkout(services, workspace_id)
+        restored: dict[str, Draft] = {}
+        for event in found_events:
+            if event.type == "draft_discarded":
+                restored.pop(str(event.payload.get("path")), None)
+                continue
+            try:
+                applied = AppliedEdit.model_validate(event.payload)
+            except ValidationError:  # an edit of an older version of the service
+                continue
+            if heads.get(applied.file) != applied.revision:
+                continue
+            current = restored.get(applied.file)
+            try:
+                if current is None or current.revision != applied.revision:
+                    current = _start(services, found, applied.file, applied.env)
+                value, _done, _undo, env = _edited(services, found, current, applied.edit)
+            except (ApiError, FormatError, EditError, ValueError, OverflowError):
+                restored.pop(applied.file, None)  # no longer fits what is saved: left out
+                continue
+            restored[applied.file] = replace(current, value=value, version=applied.version, env=env)
+        for path, held in restored.items():
+            store.items.setdefault((workspace_id, path), held)
+        store.restored.add(workspace_id)
+
+
 def _numbered(edit: Edit, next_id: int) -> tuple[Edit, int]:
     """The edit with ids given to the new nodes it asks for (``ids`` null), from ``next_id``
     on; and the next id after them."""
@@ -398,16 +458,9 @@ def apply(
             next_id = max(next_id, known)
             edit, next_id = _numbered(edit, next_id)
         try:
-            value, applied, inverse = apply_edit(current.value, edit)
+            value, applied, inverse, env = _edited(services, found, current, edit)
             invalid: list[int] = []
-            env = None
-            if isinstance(value, Environment):
-                assert isinstance(current.value, Environment)
-                value = _new_meshes(found, current.path, current.value, value)
-                if any(isinstance(s, PutMultibody) for s in _steps(applied)):
-                    _check_structure(value)
-                env = loaded.LoadedEnvironment(current.path, value)
-            elif isinstance(value, Roadmap):
+            if isinstance(value, Roadmap):
                 scene_env = environment(services, found, request.env)
                 invalid = _check_roadmap_edit(scene_env, value, applied)
         except (EditError, ValueError, OverflowError) as error:

@@ -45,6 +45,16 @@ def after(
     return [(event, name) for event, name in rows]
 
 
+def of_kinds(session: Session, workspace_id: str, kinds: list[str]) -> list[Event]:
+    """Every event of some kinds in a workspace, oldest first."""
+    rows = session.scalars(
+        select(Event)
+        .where(Event.workspace_id == workspace_id, Event.type.in_(kinds))
+        .order_by(Event.id)
+    )
+    return list(rows)
+
+
 def last_id(session: Session, workspace_id: str) -> int:
     found = session.scalar(
         select(Event.id)
