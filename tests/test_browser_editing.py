@@ -274,3 +274,24 @@ def test_a_stale_save_opens_the_conflict_dialog_and_saves_as_a_new_file(
     saved = api.client.get(f"/workspaces/{workspace}/files/narrow-edited.map")
     assert saved.status_code == 200
     assert saved.text.count("\n") > original.count(b"\n")
+
+
+def test_a_face_of_the_bounding_box_is_dragged_by_its_handle(
+    context: BrowserContext, server: Served, api: ApiClient, workspace: str
+) -> None:
+    page = _page(context)
+    open_scene(page, server, workspace, env="narrow.env")
+    page.get_by_text("Scene", exact=True).first.click()
+    page.get_by_text("x+", exact=True).click()
+    report = wait_report(page, "r.gizmoAt !== null")
+    (x, y), (dx, dy) = report["gizmoAt"], report["gizmoDirections"][0]
+    # Grab the x arrow halfway along it and pull it outwards.
+    drag(
+        page,
+        [x + 50 * dx, y + 50 * dy],
+        [(50 * dx + 10 * k * dx, 50 * dy + 10 * k * dy) for k in range(1, 8)],
+    )
+    page.mouse.up()
+    page.get_by_role("button", name="Save (1)").wait_for()
+    ranges = api.scene(workspace, env="narrow.env")["document"]["boundary"]["ranges"]
+    assert ranges[0][0] == -8 and ranges[0][1] > 8.5 and ranges[1] == [-4, 4]

@@ -31,6 +31,7 @@ installTestHook((query) => ({
   nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
   bodyPositions: viewer.bodyPositions(query.bodies ?? []),
   gizmoAt: viewer.gizmoOnScreen(),
+  gizmoDirections: viewer.gizmoDirections(),
   cspace: null,
 }));
 

@@ -16,6 +16,8 @@ export interface TestReport extends ViewStats {
   bodyPositions: [number, number, number][];
   /** Where the gizmo's centre is on the view (CSS pixels), if it is on something. */
   gizmoAt: [number, number] | null;
+  /** The screen directions of the world's x, y and z at the gizmo. */
+  gizmoDirections: [number, number][];
   /** The C-space plot while it is open: its counts, and where the asked-for nodes are on it. */
   cspace: {
     nodes: number;

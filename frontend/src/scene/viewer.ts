@@ -138,6 +138,7 @@ export class Viewer {
   readonly gizmo: Gizmo;
   /** Bodies drawn where an edit puts them (a configuration being edited), over the frame's. */
   private editPoses: ReadonlyMap<number, ArrayLike<number>> | null = null;
+  private editBounds: THREE.Box3 | null = null;
   /** Bodies in collision where an edit puts them, shown instead of the path's. */
   private editColliding: ReadonlySet<number> | null = null;
 
@@ -222,6 +223,7 @@ export class Viewer {
     this.gizmo.detach();
     this.editPoses = null;
     this.editColliding = null;
+    this.editBounds = null;
     this.bodies.load(scene.document, scene.meshes);
     this.scenePath = scene.path;
     this.playingOther = false;
@@ -439,9 +441,20 @@ export class Viewer {
   }
 
   /** The environment's boundary box, or the box of the bodies when the file gives none. */
+  /** Draws the boundary box where an edit puts it (a face being dragged); null: the file's. */
+  setEditBounds(box: [number[], number[]] | null): void {
+    this.editBounds =
+      box === null
+        ? null
+        : new THREE.Box3(new THREE.Vector3(...box[0]), new THREE.Vector3(...box[1]));
+    this.rebuildHelpers();
+    this.requestRender();
+  }
+
   private boundaryBox(mode: BoundsMode): THREE.Box3 | null {
     const doc = this.document;
     if (doc === null || mode === "hidden") return null;
+    if (this.editBounds !== null && mode === "file") return this.editBounds.clone();
     const computed = new THREE.Box3(
       new THREE.Vector3(...doc.bounds[0]!),
       new THREE.Vector3(...doc.bounds[1]!),
@@ -563,7 +576,8 @@ export class Viewer {
     this.showFrame();
   }
 
-  /** Puts the gizmo on bodies; the drag reports the world motion so far (`change`) and, once
+  /** Puts the gizmo on bodies (or, with an `anchor`, on a point that no body follows: a face of
+   * the bounding box); the drag reports the world motion so far (`change`) and, once
    * released, all of it (`commit`). */
   attachGizmo(
     bodies: readonly number[],
@@ -579,11 +593,13 @@ export class Viewer {
     const meshes = bodies
       .map((b) => this.bodies.meshOf(b))
       .filter((m): m is THREE.Mesh => m !== null);
-    if (meshes.length === 0) {
+    const anchor =
+      handlers.anchor ??
+      (meshes.length > 0 ? this.bodies.matrixOf(bodies[0]!, new THREE.Matrix4()) : null);
+    if (anchor === null) {
       this.detachGizmo();
       return;
     }
-    const anchor = handlers.anchor ?? this.bodies.matrixOf(bodies[0]!, new THREE.Matrix4());
     this.gizmo.attach({ ...handlers, anchor, meshes, mode });
     this.requestRender();
   }
@@ -868,6 +884,19 @@ export class Viewer {
   gizmoOnScreen(): [number, number] | null {
     if (!this.gizmo.attached) return null;
     return this.onScreen(this.gizmo.position(new THREE.Vector3()));
+  }
+
+  /** The screen direction (unit, CSS pixels) of each world axis at the gizmo, for tests that
+   * drag along one. */
+  gizmoDirections(): [number, number][] {
+    const at = this.gizmo.position(new THREE.Vector3());
+    const [x0, y0] = this.onScreen(at);
+    const step = this.sceneBox().getSize(new THREE.Vector3()).length() / 100;
+    return [0, 1, 2].map((axis) => {
+      const [x, y] = this.onScreen(at.clone().setComponent(axis, at.getComponent(axis) + step));
+      const length = Math.hypot(x - x0, y - y0) || 1;
+      return [(x - x0) / length, (y - y0) / length];
+    });
   }
 
   /** Where bodies are (their world positions), for tests that watch them move. */

@@ -95,7 +95,10 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
   const canEdit = workspace?.role === "owner" || workspace?.role === "editor";
   const editing = useEditing(id, scene, canEdit, setError);
   const report = useRef<
-    Omit<TestReport, keyof ViewStats | "nodesOnScreen" | "bodyPositions" | "gizmoAt" | "cspace">
+    Omit<
+      TestReport,
+      keyof ViewStats | "nodesOnScreen" | "bodyPositions" | "gizmoAt" | "gizmoDirections" | "cspace"
+    >
   >({
     bufferBytes: 0,
     timings: {},
@@ -244,6 +247,7 @@ export function WorkspacePage({ id, opened, me }: { id: string; opened: Opened; 
       nodesOnScreen: viewer.nodesOnScreen(query.nodes ?? []),
       bodyPositions: viewer.bodyPositions(query.bodies ?? []),
       gizmoAt: viewer.gizmoOnScreen(),
+      gizmoDirections: viewer.gizmoDirections(),
       cspace: plot.current && {
         ...plot.current.stats,
         nodesOnPlot: (query.nodes ?? []).map((row) => plot.current!.screenOf(row)),

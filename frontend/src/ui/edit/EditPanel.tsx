@@ -433,6 +433,7 @@ export function EditPanel(props: EditPanelProps) {
   } else if (selection.kind === "scene") {
     content = (
       <EnvironmentEditor
+        viewer={props.viewer}
         scene={scene}
         editing={props.editing}
         paths={props.paths}

@@ -2,11 +2,22 @@
  * Editing the environment as a whole: adding an obstacle from one of the workspace's meshes,
  * the bounding box (typed, fitted to the scene, or removed), and building a robot.
  */
-import { Button, Group, NumberInput, Select, Stack, Text, Title } from "@mantine/core";
-import { useState } from "react";
+import {
+  Button,
+  Group,
+  NumberInput,
+  SegmentedControl,
+  Select,
+  Stack,
+  Text,
+  Title,
+} from "@mantine/core";
+import { useEffect, useState } from "react";
+import * as THREE from "three";
 import type { Boundary } from "@vizmo/shared-schema";
 import type { LoadedScene } from "../../api/workspace";
 import { addMultibody, newObstacle, setBoundary } from "../../edit/commands";
+import type { Viewer } from "../../scene/viewer";
 import type { Editing } from "./useEditing";
 
 const MESHES = /\.(g|obj|stl|ply|off|glb|gltf|dae)$/i;
@@ -24,12 +35,31 @@ export function meshFiles(paths: readonly string[]): string[] {
   return paths.filter((p) => MESHES.test(p));
 }
 
+/** A face of the box: an axis and its low (0) or high (1) end. */
+type Face = { axis: number; end: 0 | 1 };
+
+/** The box with one face moved to `value` (null when that would turn the box inside out). */
+export function withFace(
+  ranges: readonly [number, number][],
+  face: Face,
+  value: number,
+): [number, number][] | null {
+  const next = ranges.map((r) => [...r] as [number, number]);
+  next[face.axis]![face.end] = value;
+  return next[face.axis]![0] < next[face.axis]![1] ? next : null;
+}
+
+const boxOf = (ranges: readonly [number, number][], lo: readonly number[], hi: readonly number[]) =>
+  [0, 1, 2].map((k) => ranges[k] ?? [lo[k]!, hi[k]!]) as [number, number][];
+
 export function EnvironmentEditor({
+  viewer,
   scene,
   editing,
   paths,
   onBuildRobot,
 }: {
+  viewer: Viewer;
   scene: LoadedScene;
   editing: Editing;
   paths: readonly string[];
@@ -38,6 +68,7 @@ export function EnvironmentEditor({
   const env = editing.environment;
   const file = scene.files.env;
   const [mesh, setMesh] = useState<string | null>(null);
+  const [face, setFace] = useState<string>("off");
   const document = scene.document;
   const [lo, hi] = document.bounds as [number[], number[]];
   const center: [number, number, number] = [0, 1, 2].map((k) => (lo[k]! + hi[k]!) / 2) as [
@@ -57,6 +88,42 @@ export function EnvironmentEditor({
     const box: Boundary = { shape: "box", ranges: next, center: [], radius: 0 };
     void editing.run(setBoundary(file, box));
   };
+  // A face of the box dragged by the gizmo along its axis; the box redrawn as it goes.
+  const key = JSON.stringify(ranges);
+  useEffect(() => {
+    if (face === "off" || env === null) return;
+    const chosen: Face = { axis: "xyz".indexOf(face[0]!), end: face[1] === "-" ? 0 : 1 };
+    const box = boxOf(ranges, lo, hi);
+    if (chosen.axis >= ranges.length) return;
+    const centre = box.map(([a, b]) => (a + b) / 2) as [number, number, number];
+    centre[chosen.axis] = box[chosen.axis]![chosen.end];
+    const moved = (delta: THREE.Matrix4) =>
+      withFace(ranges, chosen, centre[chosen.axis]! + delta.elements[12 + chosen.axis]!);
+    viewer.attachGizmo([], "translate", {
+      anchor: new THREE.Matrix4().makeTranslation(...centre),
+      axes: { x: chosen.axis === 0, y: chosen.axis === 1, z: chosen.axis === 2 },
+      change: (delta) => {
+        const next = moved(delta);
+        if (next !== null) {
+          const drawn = boxOf(next, lo, hi);
+          viewer.setEditBounds([drawn.map((r) => r[0]), drawn.map((r) => r[1])]);
+        }
+      },
+      commit: (delta) => {
+        const next = moved(delta);
+        viewer.setEditBounds(null);
+        if (next !== null)
+          void editing.run(
+            setBoundary(file, { shape: "box", ranges: next, center: [], radius: 0 }),
+          );
+      },
+    });
+    return () => {
+      viewer.detachGizmo();
+      viewer.setEditBounds(null);
+    };
+  }, [viewer, face, key, env === null, file]);
+
   if (env === null) return null;
   return (
     <Stack gap="xs" data-testid="environment-editor">
@@ -118,6 +185,17 @@ export function EnvironmentEditor({
             ))}
           </Group>
         ))}
+      {(boundary === null || boundary.shape === "box") && (
+        <SegmentedControl
+          size="xs"
+          aria-label="drag a face of the box"
+          value={face}
+          onChange={setFace}
+          data={["off", "x-", "x+", "y-", "y+", "z-", "z+"]
+            .filter((f) => f === "off" || "xyz".indexOf(f[0]!) < ranges.length)
+            .map((f) => ({ value: f, label: f === "off" ? "no handle" : f }))}
+        />
+      )}
       <Group gap="xs">
         <Button
           size="compact-xs"
