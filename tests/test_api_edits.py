@@ -416,3 +416,17 @@ def test_drafts_are_read_back_from_the_event_log_after_a_restart(
         # Ids go on after the largest ever given (node 2 was deleted).
         again = _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [ORIGIN]})
         assert again.json()["edit"]["ids"] == [4]
+
+
+def test_a_malformed_dragged_multibody_or_a_deleted_file_is_a_clear_refusal(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    _api, client, workspace = started
+    plate = _plate(client, workspace, 0.0)
+    plate["joints"] = [{"parent": 0, "child": 5, "kind": "revolute"}]
+    body = {"env": "narrow.env", "robots": {"0": [ORIGIN]}, "multibodies": {"1": plate}}
+    url = f"{API}/workspaces/{workspace}/compute/collision"
+    assert error_of(client.post(url, json=body), 422)["message"].startswith("multibody 1")
+    assert client.delete(f"{API}/workspaces/{workspace}/files/narrow.query").status_code == 200
+    gone = _edit(client, workspace, "narrow.query", {"op": "remove_query", "index": 0})
+    assert "deleted at revision 2" in error_of(gone, 404)["message"]

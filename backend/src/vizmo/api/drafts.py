@@ -40,6 +40,7 @@ from vizmo.editing import (
     RemoveNodes,
     apply_edit,
 )
+from vizmo.editing.environment_edits import finite
 from vizmo.editing.roadmap_edits import rows_of
 from vizmo.errors import FormatError
 from vizmo.formats import env as env_format
@@ -256,8 +257,11 @@ def overlaid(
             raise ApiError(422, "invalid", f"multibodies.{index}: no mesh {unknown[0]!r} loaded")
         if multibody.is_robot != replaced[index].is_robot:
             raise ApiError(422, "invalid", f"multibodies.{index}: a robot stays a robot")
+        if not finite(multibody.model_dump()):
+            raise ApiError(422, "invalid", f"multibodies.{index}: numbers must be finite")
         replaced[index] = multibody
     changed = environment.model_copy(update={"multibodies": replaced})
+    _check_structure(changed)
     return loaded.LoadedEnvironment(env.path, changed)
 
 
@@ -322,7 +326,7 @@ def _new_meshes(
 def _check_structure(environment: Environment) -> None:
     for index, multibody in enumerate(environment.multibodies):
         try:
-            KinematicTree(multibody)
+            KinematicTree(multibody).rest_transforms()
             dof_layout(multibody, environment.boundary)
         except (ValueError, IndexError, KeyError) as error:
             raise ApiError(422, "invalid", f"multibody {index}: {error}") from None
