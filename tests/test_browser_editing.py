@@ -295,3 +295,22 @@ def test_a_face_of_the_bounding_box_is_dragged_by_its_handle(
     page.get_by_role("button", name="Save (1)").wait_for()
     ranges = api.scene(workspace, env="narrow.env")["document"]["boundary"]["ranges"]
     assert ranges[0][0] == -8 and ranges[0][1] > 8.5 and ranges[1] == [-4, 4]
+
+
+def test_a_scaled_obstacle_gets_a_scaled_mesh_and_meets_the_robot(
+    context: BrowserContext, server: Served, api: ApiClient, workspace: str
+) -> None:
+    page = _page(context)
+    assert open_scene(page, server, workspace, env="narrow.env")["colliding"] == 0
+    page.get_by_text("Obstacle 1", exact=True).click()
+    field = page.get_by_label("scale y", exact=True)
+    field.fill("3")
+    field.press("Tab")
+    page.get_by_role("button", name="Scale", exact=True).click()
+    page.get_by_role("button", name="Save (1)").wait_for()
+    # The plate below the robot, three times as thick, reaches into the slot.
+    wait_report(page, "r.colliding === 2")
+    files = {f["path"] for f in api.client.get(f"/workspaces/{workspace}/files").json()}
+    assert "plate-x1-3-1.g" in files
+    document = api.scene(workspace, env="narrow.env")["document"]
+    assert document["bodies"][1]["mesh"] == "plate-x1-3-1.g"

@@ -411,6 +411,7 @@ export function EditPanel(props: EditPanelProps) {
         index={multibody.index}
         liveCollision={props.liveCollision}
         onPathValidity={props.onPathValidity}
+        paths={props.paths}
       />
     );
   } else if (selection.kind === "node" && scene.roadmapConfigs !== null) {

@@ -8,7 +8,7 @@ import { ColorInput, Group, NumberInput, Stack, Text, Title } from "@mantine/cor
 import { useEffect, useMemo, useState } from "react";
 import type { MultiBody, Transform } from "@vizmo/shared-schema";
 import { checkCollision, checkPathWith, type Overlay } from "../../api/edits";
-import { errorText } from "../../api/http";
+import { API, errorText, send } from "../../api/http";
 import type { LoadedScene, PathValidity } from "../../api/workspace";
 import {
   baseBodies,
@@ -20,17 +20,48 @@ import {
   recolorMultibody,
   removeMultibody,
 } from "../../edit/commands";
+import { byuText } from "../../edit/robotModel";
+import { scaledMesh, scaledName, type Factors } from "../../edit/scaleMesh";
 import { bodiesNamed, standingConfigs } from "../../edit/sceneBodies";
 import { LatestThrottle } from "../../edit/throttle";
 import { hexToRgb, rgbToHex } from "../../scene/colors";
 import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
 import { Act, GizmoModes } from "./Act";
+import { relativeTo } from "./EnvironmentEditor";
 import type { Editing } from "./useEditing";
 
 const DEGREES = 180 / Math.PI;
 
 type Checked = { kind: "path"; validity: PathValidity } | { kind: "pose"; colliding: number[] };
+
+/** Uploads scaled copies of a multibody's meshes next to the environment; the multibody
+ * naming them. */
+async function scaled(
+  scene: LoadedScene,
+  multibody: MultiBody,
+  factors: Factors,
+  taken: readonly string[],
+): Promise<MultiBody> {
+  const env = scene.files.env;
+  const folder = env.includes("/") ? env.slice(0, env.lastIndexOf("/")) : "";
+  const names = new Map<string, string>();
+  const form = new FormData();
+  form.append("folder", folder);
+  form.append("message", "scale an obstacle");
+  for (const body of multibody.bodies) {
+    const mesh = scene.meshes.get(body.mesh);
+    if (mesh === undefined || names.has(body.mesh)) continue;
+    const name = scaledName(body.mesh, factors, [...taken, ...names.values()]);
+    names.set(body.mesh, name);
+    form.append("files", new Blob([byuText(scaledMesh(mesh, factors))]), name);
+  }
+  await send("POST", `${API}/workspaces/${encodeURIComponent(scene.workspace)}/files`, {
+    body: form,
+  });
+  const bodies = multibody.bodies.map((b) => ({ ...b, mesh: names.get(b.mesh) ?? b.mesh }));
+  return { ...multibody, bodies };
+}
 
 export function ObstacleEditor({
   viewer,
@@ -39,6 +70,7 @@ export function ObstacleEditor({
   index,
   liveCollision,
   onPathValidity,
+  paths,
 }: {
   viewer: Viewer;
   scene: LoadedScene;
@@ -48,7 +80,10 @@ export function ObstacleEditor({
   liveCollision: boolean;
   /** The path checked against the obstacle where it is dragged (null: back to the saved one). */
   onPathValidity: (validity: PathValidity | null) => void;
+  /** The workspace's files (scaled meshes get names none of them has). */
+  paths: readonly string[];
 }) {
+  const [factors, setFactors] = useState<Factors>([1, 1, 1]);
   const env = editing.environment;
   const multibody: MultiBody | undefined = env?.multibodies?.[index];
   const file = scene.files.env;
@@ -161,6 +196,46 @@ export function ObstacleEditor({
           void editing.run(recolorMultibody(env, file, index, [r, g, b, color[3]]));
         }}
       />
+      <Group gap={4} wrap="nowrap">
+        <Text size="xs" w={56}>
+          scale
+        </Text>
+        {factors.map((f, k) => (
+          <NumberInput
+            key={k}
+            size="xs"
+            aria-label={`scale ${"xyz"[k]}`}
+            value={f}
+            decimalScale={3}
+            onChange={(v) => {
+              const next = [...factors] as Factors;
+              next[k] = typeof v === "number" ? v : Number.parseFloat(v) || 1;
+              setFactors(next);
+            }}
+            style={{ flex: 1 }}
+          />
+        ))}
+        <Act
+          disabled={factors.every((f) => f === 1) || factors.some((f) => f === 0)}
+          onClick={() => {
+            const taken = paths.map((p) => relativeTo(file, p));
+            scaled(scene, multibody, factors, taken).then(
+              (grown) => {
+                setFactors([1, 1, 1]);
+                const label = `scale ${nameOf(multibody, index)} ×${factors.join(" ×")}`;
+                void editing.run({
+                  label,
+                  file,
+                  edit: { op: "put_multibody", index, multibody: grown, insert: false },
+                });
+              },
+              (e: unknown) => setFailed(errorText(e)),
+            );
+          }}
+        >
+          Scale
+        </Act>
+      </Group>
       <Group gap="xs">
         <Act onClick={() => void editing.run(duplicateMultibody(env, file, index, [step, 0, 0]))}>
           Duplicate
