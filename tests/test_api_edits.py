@@ -401,7 +401,7 @@ def test_drafts_are_read_back_from_the_event_log_after_a_restart(
         token = client.headers["Authorization"]
         for config in ([0.0, 3.0, 0, 0, 0, 0], [6.5, 3.0, 6.5, 0, 0, 0]):
             _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [config]})
-        removed = {"op": "remove_nodes", "ids": [2]}
+        removed = {"op": "remove_nodes", "ids": [3]}  # the largest id
         assert _edit(client, workspace, "narrow.map", removed).status_code == 200
         _edit(client, workspace, "narrow.query", {"op": "remove_query", "index": 0})
         discard = f"{API}/workspaces/{workspace}/edits/discard"
@@ -409,13 +409,14 @@ def test_drafts_are_read_back_from_the_event_log_after_a_restart(
     with Api(make_app(data, None)) as second:
         client = second.client
         client.headers["Authorization"] = token
-        scene = _scene(client, workspace)
-        assert scene["document"]["roadmap"]["nodes"] == 3
-        assert {"path": "narrow.map", "revision": 1, "edits": 3, "stale": False} in scene["states"]
-        assert len(scene["document"]["queries"]) == 1
-        # Ids go on after the largest ever given (node 2 was deleted).
+        # An edit first (before any scene is read): it goes on from the restored draft, and
+        # the deleted node's id is not given again.
         again = _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [ORIGIN]})
-        assert again.json()["edit"]["ids"] == [4]
+        assert again.json()["edit"]["ids"] == [4] and again.json()["version"] == 4
+        scene = _scene(client, workspace)
+        assert scene["document"]["roadmap"]["nodes"] == 4
+        assert {"path": "narrow.map", "revision": 1, "edits": 4, "stale": False} in scene["states"]
+        assert len(scene["document"]["queries"]) == 1
 
 
 def test_a_malformed_dragged_multibody_or_a_deleted_file_is_a_clear_refusal(

@@ -16,6 +16,7 @@ file's newest revision, applied again); a stale draft's edits stay in the log on
 from __future__ import annotations
 
 import json
+import logging
 import secrets
 import threading
 from collections.abc import Callable
@@ -57,6 +58,7 @@ from vizmo.store import events, files
 from vizmo.store.names import workspace_path
 from vizmo.store.tables import User
 
+log = logging.getLogger(__name__)
 Value = Environment | Roadmap | Path | QuerySet
 MAX_EVENT_BYTES = 8 << 20
 """JSON of an applied edit (with its inverse), which every client in the workspace gets."""
@@ -389,40 +391,64 @@ def _edited(
 def _restore(services: Services, workspace_id: str) -> None:
     """The drafts of a workspace as the event log has them (after a restart, say): the
     edits announced since each file's newest revision, applied again in order. Edits of an
-    older revision (a draft that went stale) stay only in the log."""
+    older revision (a draft that went stale), and a draft whose replay breaks (an edit that no
+    longer applies, a gap in its versions), stay only in the log."""
     store = _drafts(services)
     with store.lock(workspace_id):
         if workspace_id in store.restored:
             return
         # Marked first: reading a roadmap's environment asks for drafts again.
         store.restored.add(workspace_id)
-        with services.db.read() as session:
-            found_events = events.of_kinds(session, workspace_id, ["scene_edit", "draft_discarded"])
-            heads = {i.path: i.number for i in files.list_files(session, workspace_id)}
-        found = loaded.checkout(services, workspace_id)
-        restored: dict[str, Draft] = {}
-        for event in found_events:
-            if event.type == "draft_discarded":
-                restored.pop(str(event.payload.get("path")), None)
-                continue
-            try:
-                applied = AppliedEdit.model_validate(event.payload)
-            except ValidationError:  # an edit of an older version of the service
-                continue
-            if heads.get(applied.file) != applied.revision:
-                continue
-            current = restored.get(applied.file)
-            try:
-                if current is None or current.revision != applied.revision:
-                    current = _start(services, found, applied.file, applied.env)
-                value, _done, _undo, env = _edited(services, found, current, applied.edit)
-            except (ApiError, FormatError, EditError, ValueError, OverflowError):
-                restored.pop(applied.file, None)  # no longer fits what is saved: left out
-                continue
-            restored[applied.file] = replace(current, value=value, version=applied.version, env=env)
+        try:
+            restored = _replayed(services, workspace_id)
+        except Exception:
+            log.exception("the drafts of workspace %s could not be read back", workspace_id)
+            return
         for path, held in restored.items():
             store.items.setdefault((workspace_id, path), held)
-        store.restored.add(workspace_id)
+
+
+def _replayed(services: Services, workspace_id: str) -> dict[str, Draft]:
+    with services.db.read() as session:
+        found_events = events.of_kinds(session, workspace_id, ["scene_edit", "draft_discarded"])
+        heads = {i.path: i.number for i in files.list_files(session, workspace_id)}
+    found = loaded.checkout(services, workspace_id)
+    restored: dict[str, Draft] = {}
+    broken: set[str] = set()
+    for event in found_events:
+        if event.type == "draft_discarded":
+            path = str(event.payload.get("path"))
+            restored.pop(path, None)
+            broken.discard(path)
+            continue
+        try:
+            applied = AppliedEdit.model_validate(event.payload)
+        except ValidationError:  # an edit of an older version of the service
+            continue
+        if heads.get(applied.file) != applied.revision or applied.file in broken:
+            continue
+        current = restored.get(applied.file)
+        if current is not None and current.revision != applied.revision:
+            current = None
+        if applied.version != (0 if current is None else current.version) + 1:
+            restored.pop(applied.file, None)
+            broken.add(applied.file)
+            continue
+        try:
+            current = current or _start(services, found, applied.file, applied.env)
+            value, _done, _undo, env = _edited(services, found, current, applied.edit)
+        except (ApiError, FormatError, EditError, ValueError, OverflowError):
+            restored.pop(applied.file, None)  # no longer fits what is saved: left out
+            broken.add(applied.file)
+            continue
+        next_id = current.next_id
+        if isinstance(current.value, Roadmap) and len(current.value.ids):
+            next_id = max(next_id, int(current.value.ids.max()) + 1)
+        _edit, next_id = _numbered(applied.edit, next_id)
+        restored[applied.file] = replace(
+            current, value=value, version=applied.version, env=env, next_id=next_id
+        )
+    return restored
 
 
 def _numbered(edit: Edit, next_id: int) -> tuple[Edit, int]:
@@ -452,6 +478,7 @@ def apply(
     """Apply an edit to its file's draft and announce it (a ``scene_edit`` event)."""
     store = _drafts(services)
     with store.lock(workspace_id):
+        _restore(services, workspace_id)
         found = loaded.checkout(services, workspace_id)
         key = (workspace_id, workspace_path(request.file))
         current = store.items.get(key) or _start(services, found, key[1], request.env)
@@ -528,6 +555,7 @@ def save(
         formats = ", ".join(sorted(WRITABLE))
         raise ApiError(422, "invalid", f"{target}: save as one of {formats}")
     with store.lock(workspace_id):
+        _restore(services, workspace_id)
         found = loaded.checkout(services, workspace_id)
         held = store.items.get((workspace_id, name))
         base = held.revision if held is not None else _head_revision(services, workspace_id, name)
@@ -582,6 +610,7 @@ def discard(services: Services, workspace_id: str, user: User, path: str) -> Non
     store = _drafts(services)
     name = workspace_path(path)
     with store.lock(workspace_id):
+        _restore(services, workspace_id)
         if store.items.pop((workspace_id, name), None) is None:
             raise ApiError(404, "not_found", f"{name} has no unsaved edits")
         services.publish(workspace_id, "draft_discarded", user, {"path": name})

@@ -9,15 +9,18 @@ export function Act({
   danger = false,
   primary = false,
   disabled = false,
+  testId,
 }: {
   children: ReactNode;
   onClick: () => void;
   danger?: boolean;
   primary?: boolean;
   disabled?: boolean;
+  testId?: string;
 }) {
   return (
     <Button
+      data-testid={testId}
       size="compact-xs"
       variant={danger ? "light" : primary ? "filled" : "default"}
       color={danger ? "red" : undefined}

@@ -236,7 +236,7 @@ function EdgeEditor({ props, row }: { props: EditPanelProps; row: number }) {
   return (
     <Act
       danger
-      data-testid="delete-edge"
+      testId="delete-edge"
       onClick={() => {
         props.onSelect({ kind: "roadmap" });
         void editing.run(removeEdges(scene.files.map!, [pair]));

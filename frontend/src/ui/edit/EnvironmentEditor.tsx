@@ -90,8 +90,9 @@ export function EnvironmentEditor({
   };
   // A face of the box dragged by the gizmo along its axis; the box redrawn as it goes.
   const key = JSON.stringify(ranges);
+  const boxed = boundary === null || boundary.shape === "box";
   useEffect(() => {
-    if (face === "off" || env === null) return;
+    if (face === "off" || env === null || !boxed) return;
     const chosen: Face = { axis: "xyz".indexOf(face[0]!), end: face[1] === "-" ? 0 : 1 };
     const box = boxOf(ranges, lo, hi);
     if (chosen.axis >= ranges.length) return;
@@ -122,7 +123,7 @@ export function EnvironmentEditor({
       viewer.detachGizmo();
       viewer.setEditBounds(null);
     };
-  }, [viewer, face, key, env === null, file]);
+  }, [viewer, face, key, env === null, boxed, file]);
 
   if (env === null) return null;
   return (

@@ -84,6 +84,7 @@ export function ObstacleEditor({
   paths: readonly string[];
 }) {
   const [factors, setFactors] = useState<Factors>([1, 1, 1]);
+  const [scaling, setScaling] = useState(false);
   const env = editing.environment;
   const multibody: MultiBody | undefined = env?.multibodies?.[index];
   const file = scene.files.env;
@@ -216,21 +217,33 @@ export function ObstacleEditor({
           />
         ))}
         <Act
-          disabled={factors.every((f) => f === 1) || factors.some((f) => f === 0)}
+          disabled={scaling || factors.every((f) => f === 1) || factors.some((f) => f === 0)}
           onClick={() => {
             const taken = paths.map((p) => relativeTo(file, p));
-            scaled(scene, multibody, factors, taken).then(
-              (grown) => {
+            setScaling(true);
+            scaled(scene, multibody, factors, taken)
+              .then((grown) => {
                 setFactors([1, 1, 1]);
+                // Only the meshes change: the rest as the newest model has it.
+                const now = editing.environment?.multibodies?.[index] ?? multibody;
+                const bodies = now.bodies.map((b, i) => ({
+                  ...b,
+                  mesh: grown.bodies[i]?.mesh ?? b.mesh,
+                }));
                 const label = `scale ${nameOf(multibody, index)} ×${factors.join(" ×")}`;
-                void editing.run({
+                return editing.run({
                   label,
                   file,
-                  edit: { op: "put_multibody", index, multibody: grown, insert: false },
+                  edit: {
+                    op: "put_multibody",
+                    index,
+                    multibody: { ...now, bodies },
+                    insert: false,
+                  },
                 });
-              },
-              (e: unknown) => setFailed(errorText(e)),
-            );
+              })
+              .catch((e: unknown) => setFailed(errorText(e)))
+              .finally(() => setScaling(false));
           }}
         >
           Scale
