@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vizmo.editing.configs import configuration_rows
 from vizmo.editing.edits import (
     Batch,
     EdgeRow,
@@ -15,7 +16,6 @@ from vizmo.editing.edits import (
     PutNodes,
     RemoveEdges,
     RemoveNodes,
-    Rows,
 )
 from vizmo.editing.errors import EditError
 from vizmo.model.arrays import IntArray
@@ -42,17 +42,6 @@ def _known(roadmap: Roadmap, ids: IntArray) -> np.ndarray:
     return np.isin(ids, roadmap.ids)
 
 
-def _configs(roadmap: Roadmap, rows: Rows) -> np.ndarray:
-    width = roadmap.configs.shape[1]
-    array = np.asarray(rows, np.float64)
-    if array.ndim != 2 or array.shape[1] != width:
-        got = array.shape[-1] if array.ndim == 2 else "a ragged number of"
-        raise EditError(f"a configuration of this roadmap has {width} values, not {got}")
-    if not np.isfinite(array).all():
-        raise EditError("configurations must be finite numbers")
-    return array
-
-
 def lists_both_ways(roadmap: Roadmap) -> bool:
     """Does the map list every pair in both directions (as PRM maps do)? An edgeless one
     counts as such. (By sorting: numpy's hashing ``isin`` takes seconds at a million edges.)"""
@@ -66,7 +55,7 @@ def lists_both_ways(roadmap: Roadmap) -> bool:
 
 
 def _put_nodes(roadmap: Roadmap, edit: PutNodes) -> Applied:
-    configs = _configs(roadmap, edit.configs)
+    configs = configuration_rows(edit.configs, roadmap.configs.shape[1], "this roadmap")
     if edit.ids is None:
         start = int(roadmap.ids.max()) + 1 if len(roadmap.ids) else 0
         ids = np.arange(start, start + len(configs), dtype=np.int64)
@@ -191,7 +180,9 @@ def _put_edges(roadmap: Roadmap, edit: PutEdges) -> Applied:
         raise EditError("an edge is given twice")
     width = roadmap.configs.shape[1]
     middles = [
-        _configs(roadmap, r.intermediates) if r.intermediates else np.zeros((0, width))
+        configuration_rows(r.intermediates, width, "an intermediate")
+        if r.intermediates
+        else np.zeros((0, width))
         for r in rows
     ]
     lengths = np.array([len(m) for m in middles], np.int64)

@@ -5,18 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from vizmo.editing.configs import configuration_rows
 from vizmo.editing.edits import Edit, PutFrames, PutQuery, RemoveFrames, RemoveQuery, Rows
 from vizmo.editing.errors import EditError
 from vizmo.model.sequences import Path, Query, QuerySet
-
-
-def _rows(rows: Rows, width: int, what: str) -> np.ndarray:
-    array = np.asarray(rows, np.float64)
-    if array.ndim != 2 or array.shape[1] != width:
-        raise EditError(f"{what}: each configuration has {width} values")
-    if not np.isfinite(array).all():
-        raise EditError(f"{what}: configurations must be finite numbers")
-    return array
 
 
 def _put_frames(path: Path, edit: PutFrames) -> tuple[Path, Edit, Edit]:
@@ -25,7 +17,10 @@ def _put_frames(path: Path, edit: PutFrames) -> tuple[Path, Edit, Edit]:
         raise EditError("this path holds per-link poses, which cannot be edited frame by frame")
     if sorted(edit.configs) != robots:
         raise EditError(f"give frames for every robot the path moves: {robots}")
-    new = {r: _rows(edit.configs[r], path.configs[r].shape[1], f"robot {r}") for r in robots}
+    new = {
+        r: configuration_rows(edit.configs[r], path.configs[r].shape[1], f"robot {r}")
+        for r in robots
+    }
     counts = {len(rows) for rows in new.values()}
     if len(counts) != 1 or 0 in counts:
         raise EditError("give the same number of frames (at least one) for every robot")
