@@ -290,6 +290,10 @@ def test_the_demo_paths_are_valid_frame_by_frame(
         scene = client.get(f"{base}/scene", params=demo.opens).json()
         frames = scene["document"]["path"]["frames"]
         assert frames > 2 and validity["frames"] == frames, demo.name
+        if demo.name == "crossing":  # the door closes on the robot in the middle frames
+            hit = [k for k, valid in enumerate(validity["valid"]) if not valid]
+            assert hit == list(range(hit[0], hit[-1] + 1)) and 0 < hit[0] < hit[-1] < frames - 1
+            continue
         assert validity["valid"] == [True] * frames, demo.name
         assert validity["colliding"] == [[]] * frames and validity["invalid"] == 0, demo.name
 
@@ -298,7 +302,7 @@ def test_the_demo_roadmaps_are_valid_node_and_edge(
     demos: tuple[TestClient, dict[str, str]],
 ) -> None:
     client, ids = demos
-    for demo in demo_files():
+    for demo in (d for d in demo_files() if "map" in d.opens):
         base = f"{API}/workspaces/{ids[demo.name]}"
         scene = client.get(f"{base}/scene", params=demo.opens).json()
         url = scene["buffers"]["roadmap_validity"]

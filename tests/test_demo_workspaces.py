@@ -25,10 +25,10 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> list[tuple[DemoWorkspac
     return out
 
 
-def test_the_three_demos_are_flat_and_open_their_own_files(
+def test_the_demos_are_flat_and_open_their_own_files(
     written: list[tuple[DemoWorkspace, Path]],
 ) -> None:
-    assert [w.name for w, _ in written] == ["narrow", "arm", "maze"]
+    assert [w.name for w, _ in written] == ["narrow", "arm", "maze", "crossing"]
     for workspace, _ in written:
         assert workspace.description
         assert all("/" not in name for name in workspace.files)
@@ -66,3 +66,18 @@ def test_every_file_parses_and_every_path_is_valid(
         assert np.allclose(frames[-1], waypoints[-1], atol=1e-9)
         for waypoint in waypoints:  # the path passes every waypoint
             assert np.isclose(np.abs(frames - waypoint).max(axis=1), 0, atol=1e-9).any()
+
+
+def test_crossing_comes_with_the_door_moving_along_its_path(
+    written: list[tuple[DemoWorkspace, Path]],
+) -> None:
+    crossing, folder = written[3]
+    assert crossing.opens == {
+        "env": "crossing.env",
+        "query": "crossing.query",
+        "path": "crossing.path",
+    }
+    environment = read_environment(folder / "crossing.env")
+    assert [m.moving for m in environment.obstacles] == [False, False, True]
+    path = read_path(folder / "crossing.path", environment)
+    assert set(path.obstacles) == {2} and len(path.obstacles[2]) == path.frame_count

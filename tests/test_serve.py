@@ -39,7 +39,7 @@ def test_serve_answers_over_http(served: Served) -> None:
         client.headers["X-CSRF-Token"] = client.cookies["vizmo_csrf"]
 
         demos = client.get("/api/v1/workspaces").json()
-        assert sorted(item["name"] for item in demos) == ["arm", "maze", "narrow"]
+        assert sorted(item["name"] for item in demos) == ["arm", "crossing", "maze", "narrow"]
         assert all(item["role"] == "owner" for item in demos)
         for demo in demos:
             listed = client.get(f"/api/v1/workspaces/{demo['id']}/files").json()

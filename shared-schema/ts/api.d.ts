@@ -833,7 +833,7 @@ export interface components {
              * Edit
              * @description the edit as applied (new ids filled in)
              */
-            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
+            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutMotion"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
             /** Env */
             env: string;
             /** File */
@@ -852,7 +852,7 @@ export interface components {
              * Inverse
              * @description the edit that undoes it
              */
-            inverse: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
+            inverse: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutMotion"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"];
             /** Label */
             label: string;
             /**
@@ -883,7 +883,7 @@ export interface components {
          */
         "Batch-Input": {
             /** Edits */
-            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"])[];
+            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutMotion"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"])[];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -896,7 +896,7 @@ export interface components {
          */
         "Batch-Output": {
             /** Edits */
-            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"])[];
+            edits: (components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutMotion"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Output"])[];
             /**
              * @description discriminator enum property added by openapi-typescript
              * @enum {string}
@@ -1401,7 +1401,7 @@ export interface components {
          */
         EditRequest: {
             /** Edit */
-            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"];
+            edit: components["schemas"]["PutMultibody"] | components["schemas"]["RemoveMultibody"] | components["schemas"]["SetBoundary"] | components["schemas"]["PutNodes"] | components["schemas"]["RemoveNodes"] | components["schemas"]["PutEdges"] | components["schemas"]["RemoveEdges"] | components["schemas"]["MergeNodes"] | components["schemas"]["PutFrames"] | components["schemas"]["RemoveFrames"] | components["schemas"]["PutMotion"] | components["schemas"]["PutQuery"] | components["schemas"]["RemoveQuery"] | components["schemas"]["Batch-Input"];
             /**
              * Env
              * @description the environment of the scene (others are read against it)
@@ -2048,6 +2048,18 @@ export interface components {
             node_ids: {
                 [key: string]: number;
             } | null;
+            /**
+             * Obstacles
+             * @description moving obstacle index -> its configuration, for the obstacles the path moves
+             */
+            obstacles: {
+                [key: string]: number[];
+            };
+            /**
+             * Robot Frames
+             * @description how many frames the robots' configurations run to (what frame edits take); later frames hold their last, while obstacles' own frames go on
+             */
+            robot_frames: number;
         };
         /**
          * PathValidity
@@ -2284,6 +2296,23 @@ export interface components {
              * @enum {string}
              */
             op: "put_frames";
+        };
+        /**
+         * PutMotion
+         * @description Give moving obstacle ``obstacle`` (its index among the obstacles, as in
+         *     ``obstacle/k``) its own frames in the path, in place of any it had; no rows take them
+         *     away. The robots' frames stay as they are.
+         */
+        PutMotion: {
+            /** Configs */
+            configs: number[][];
+            /** Obstacle */
+            obstacle: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            op: "put_motion";
         };
         /**
          * PutMultibody
@@ -2803,12 +2832,12 @@ export interface components {
             bodies: number[];
             /**
              * Configuration
-             * @description Robots only: the configuration the bodies' matrices show.
+             * @description The configuration the bodies' matrices show: a robot's, or a moving obstacle's at the path's first frame; null for an obstacle at rest.
              */
             configuration: number[] | null;
             /**
              * Dofs
-             * @description Robots only: the DOFs in configuration order.
+             * @description Robots and moving obstacles: the DOFs in configuration order.
              */
             dofs: components["schemas"]["SceneDof"][];
             /**
@@ -2828,6 +2857,11 @@ export interface components {
              * @description A moving obstacle (animated, never planned for).
              */
             moving: boolean;
+            /**
+             * Obstacle
+             * @description Obstacle index (among the obstacles, as in obstacle/k); null for robots.
+             */
+            obstacle: number | null;
             /**
              * Robot
              * @description Robot index (among the robots); null for obstacles.
@@ -2854,6 +2888,11 @@ export interface components {
              * @description Roadmap node id of each frame (-1 between nodes), if the path names them.
              */
             node_ids: number[] | null;
+            /**
+             * Obstacles
+             * @description The moving obstacles the path moves too (obstacle indices): each has its own frames, played on the path's clock.
+             */
+            obstacles: number[];
             /**
              * Robots
              * @description The robots the path moves.

@@ -2,25 +2,29 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from vizmo.collision import CollisionWorld, check_batch, check_edges
+from vizmo.errors import FormatError
 from vizmo.formats import query
 from vizmo.formats.cfg import CfgLineReader, CfgUnits, detect_indexed, group_by_robot, token_lines
 from vizmo.formats.registry import read_environment, read_path, read_roadmap
 from vizmo.model import Environment, QuerySet, Roadmap, RobotSequences
+from vizmo.scene.positions import check_path_robots, obstacle_frames, robot_frames
 
 
 @dataclass
 class _Configurations:
-    """Configurations from one source, frame by frame: robot index -> (N, D)."""
+    """Configurations from one source, frame by frame: robot index -> (N, D), and moving
+    obstacle index -> (N, D) for a path that moves obstacles too."""
 
     source: str
     configs: RobotSequences
     ids: list[int] | None = None
+    obstacles: RobotSequences = field(default_factory=dict)
 
     @property
     def size(self) -> int:
@@ -49,7 +53,13 @@ def _collected(
         sources.append(_Configurations("query", _waypoints(found)))
     if path_file is not None:
         path = read_path(path_file, environment=environment)
-        sources.append(_Configurations("path", dict(path.configs)))
+        try:
+            check_path_robots(environment, path)
+        except ValueError as error:
+            message = f"the path does not fit the environment: {error}"
+            raise FormatError(message, file=path_file) from None
+        robots = {r: robot_frames(environment, path, r) for r in path.configs}
+        sources.append(_Configurations("path", robots, obstacles=obstacle_frames(path)))
     if roadmap is not None:
         sources.append(
             _Configurations("map", {roadmap.robot: roadmap.configs}, roadmap.ids.tolist())
@@ -75,7 +85,8 @@ def _configuration_reports(
         if source.size == 0:
             continue
         configs = {robot: c[: source.size] for robot, c in source.configs.items()}
-        result = check_batch(world, configs)
+        obstacles = {k: c[: source.size] for k, c in source.obstacles.items()}
+        result = check_batch(world, configs, obstacles)
         assert result.collisions is not None
         for row in range(source.size):
             report: dict[str, Any] = {

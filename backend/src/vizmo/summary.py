@@ -63,6 +63,7 @@ def path_summary(path: Path) -> dict[str, Any]:
     return {
         "variant": path.variant.value,
         "robots": len(path.configs),
+        "moving_obstacles": len(path.obstacles),
         "configurations": path.frame_count,
     }
 

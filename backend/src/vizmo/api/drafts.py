@@ -53,7 +53,7 @@ from vizmo.formats.registry import FileKind, kind_of
 from vizmo.kinematics.forward import KinematicTree
 from vizmo.model import Environment, EnvironmentVariant, MultiBody, Path, QuerySet, Roadmap
 from vizmo.model.dofs import dof_layout
-from vizmo.scene.positions import components_by_size
+from vizmo.scene.positions import check_path_robots, components_by_size
 from vizmo.store import events, files
 from vizmo.store.names import workspace_path
 from vizmo.store.tables import User
@@ -494,6 +494,8 @@ def apply(
             if isinstance(value, Roadmap):
                 scene_env = environment(services, found, request.env)
                 invalid = _check_roadmap_edit(scene_env, value, applied)
+            elif isinstance(value, Path):
+                check_path_robots(environment(services, found, request.env).environment, value)
         except (EditError, ValueError, OverflowError) as error:
             raise ApiError(422, "invalid", f"{current.path}: {error}") from None
         event = AppliedEdit(

@@ -1,7 +1,9 @@
-"""The demo problems: the thesis' *narrow* plates, an arm on a free base and a 2D maze.
+"""The demo problems: the thesis' *narrow* plates, an arm on a free base, a 2D maze and a
+2D corridor with a sliding door (a moving obstacle).
 
 Each builder returns the model objects; :func:`write_demos` writes them as the files a user
-would open (``.env`` with BYU ``.g`` meshes, ``.query``).
+would open (``.env`` with BYU ``.g`` meshes, ``.query``, and ``.path`` for a demo that comes
+with one).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 import trimesh
 
 from vizmo.formats import byu, env, query
+from vizmo.formats import path as path_format
 from vizmo.model import (
     BaseMotion,
     BaseType,
@@ -31,6 +34,7 @@ from vizmo.model import (
     QuerySet,
     Transform,
 )
+from vizmo.model import Path as MotionPath
 
 
 @dataclass
@@ -38,6 +42,8 @@ class Demo:
     name: str
     environment: Environment
     queries: QuerySet
+    path: MotionPath | None = None
+    """A path that comes with the problem (one not planned for it)."""
 
 
 def box_mesh(x: float, y: float, z: float) -> Mesh:
@@ -162,12 +168,60 @@ def maze() -> Demo:
     )
 
 
+CROSSING_FRAMES = 100
+DOOR_CYCLES = 1.5
+"""How many times the door closes and opens again while the robot crosses: 1.5 closes it
+just as the robot passes."""
+
+
+def crossing() -> Demo:
+    """A square robot crossing a corridor that a door slides across (a moving obstacle with
+    its own path in the path file). The door stands open, inside the upper wall, when at rest
+    (where planners see it); along the path it closes just as the robot passes, so a few
+    frames in the middle collide."""
+    walls = [_obstacle("wall.g", (0.0, y, 0.0), (0.25, 0.3, 0.35)) for y in (-1.75, 1.75)]
+    door = MultiBody(
+        kind=MultiBodyKind.PASSIVE,
+        bodies=[
+            Body(
+                mesh="door.g",
+                color=(0.85, 0.7, 0.1, 1.0),
+                transform=Transform(position=(0.0, 2.0, 0.0)),
+                base_type=BaseType.PLANAR,
+                base_motion=BaseMotion.TRANSLATIONAL,
+            )
+        ],
+        moving=True,
+    )
+    robot = _rigid_robot(BaseType.PLANAR, BaseMotion.TRANSLATIONAL, (0.1, 0.5, 0.9))
+    environment = Environment(
+        boundary=Boundary(shape=BoundaryShape.BOX, ranges=[(-5, 5), (-2.5, 2.5)]),
+        multibodies=[robot, *walls, door],
+        meshes={
+            "robot.g": box_mesh(0.5, 0.5, 0.5),
+            "wall.g": box_mesh(10.0, 1.5, 0.5),
+            "door.g": box_mesh(0.5, 2.0, 0.5),
+        },
+    )
+    start, goal = [-4.0, 0.0], [4.0, 0.0]
+    t = np.linspace(0.0, 1.0, CROSSING_FRAMES)
+    robot_frames = np.stack([-4.0 + 8.0 * t, np.zeros_like(t)], axis=1)
+    door_frames = np.stack([np.zeros_like(t), 2.0 * np.cos(2 * math.pi * DOOR_CYCLES * t)], axis=1)
+    return Demo(
+        "crossing",
+        environment,
+        QuerySet(queries=[Query(waypoints={0: np.array([start, goal])})]),
+        MotionPath(configs={0: robot_frames}, obstacles={2: door_frames}),
+    )
+
+
 def all_demos() -> list[Demo]:
-    return [narrow(), arm(), maze()]
+    return [narrow(), arm(), maze(), crossing()]
 
 
 def write_demo(demo: Demo, folder: Path) -> list[Path]:
-    """Write one demo into ``folder/<name>/``: its meshes, ``<name>.env`` and ``<name>.query``."""
+    """Write one demo into ``folder/<name>/``: its meshes, ``<name>.env``, ``<name>.query``
+    and the ``<name>.path`` it comes with."""
     target = folder / demo.name
     target.mkdir(parents=True, exist_ok=True)
     written = []
@@ -176,7 +230,11 @@ def write_demo(demo: Demo, folder: Path) -> list[Path]:
         written.append(target / name)
     env.write(demo.environment, target / f"{demo.name}.env")
     query.write(demo.queries, target / f"{demo.name}.query", environment=demo.environment)
-    return [*written, target / f"{demo.name}.env", target / f"{demo.name}.query"]
+    written += [target / f"{demo.name}.env", target / f"{demo.name}.query"]
+    if demo.path is not None:
+        path_format.write(demo.path, target / f"{demo.name}.path", demo.environment)
+        written.append(target / f"{demo.name}.path")
+    return written
 
 
 def write_demos(folder: Path) -> list[Path]:

@@ -1,7 +1,10 @@
-"""The demo workspaces: each demo problem's files, with a PRM roadmap and path planned for it.
+"""The demo workspaces: each demo problem's files, with a PRM roadmap and path planned for it
+(or, for a demo that comes with its own path, that path).
 
 A workspace is flat: the ``.env``, its BYU ``.g`` meshes, the ``.query`` and, where PRM
-solves the query in a couple of seconds, the ``.map`` and ``.path`` of a seeded run.
+solves the query in a couple of seconds, the ``.map`` and ``.path`` of a seeded run. The
+*crossing* demo's path is hand-made: the robot goes straight down the corridor while the
+door (a moving obstacle) slides across it, and the two meet in a few frames.
 
 The *narrow* query starts in the slot between the plates, which uniform sampling practically
 never reaches (the cube fits only with its tilt and height nearly exact), so PRM alone does
@@ -21,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vizmo.demo.scenes import Demo, arm, maze, narrow
+from vizmo.demo.scenes import Demo, arm, crossing, maze, narrow
 from vizmo.formats import byu, env, path, query, roadmap
 from vizmo.model import Query, QuerySet
 from vizmo.planning.request import PlanRequest
@@ -84,6 +87,12 @@ def _specs() -> list[_Spec]:
             "corridors and joins start and goal through them.",
             milestones=150,
         ),
+        _Spec(
+            crossing(),
+            "A square robot crossing a corridor while a door (a moving obstacle with its own "
+            "path) slides across it: play the path and the frames where they meet turn red.",
+            milestones=0,
+        ),
     ]
 
 
@@ -95,6 +104,10 @@ def _workspace(spec: _Spec) -> DemoWorkspace:
     files[env_name] = env.dumps(environment).encode()
     files[query_name] = query.dumps(demo.queries, environment).encode()
     opens = {"env": env_name, "query": query_name}
+    if demo.path is not None:
+        files[f"{demo.name}.path"] = path.dumps(demo.path, environment).encode()
+        opens["path"] = f"{demo.name}.path"
+        return DemoWorkspace(demo.name, spec.description, files, opens)
     request = PlanRequest(planner="PRM", time_limit=TIME_LIMIT, seed=SEED)
     result = plan_request(environment, demo.queries, request, milestones=spec.milestones)
     if result.exact and result.path is not None:
@@ -107,5 +120,5 @@ def _workspace(spec: _Spec) -> DemoWorkspace:
 
 
 def demo_workspaces() -> list[DemoWorkspace]:
-    """The narrow, arm and maze workspaces, planned anew (a few seconds in all)."""
+    """The narrow, arm, maze and crossing workspaces, planned anew (a few seconds in all)."""
     return [_workspace(spec) for spec in _specs()]

@@ -10,10 +10,10 @@ from vizmo.editing.errors import EditError
 
 def configuration_rows(rows: Rows, width: int, what: str) -> np.ndarray:
     """``rows`` as an (N, width) float array; an :class:`EditError` naming ``what`` else."""
-    array = np.asarray(rows, np.float64)
-    if array.ndim != 2 or array.shape[1] != width:
-        got = array.shape[-1] if array.ndim == 2 else "a ragged number of"
-        raise EditError(f"{what}: a configuration has {width} values, not {got}")
+    misfit = next((len(row) for row in rows if len(row) != width), None)
+    if misfit is not None:
+        raise EditError(f"{what}: a configuration has {width} values, not {misfit}")
+    array = np.asarray(rows, np.float64).reshape(len(rows), width)
     if not np.isfinite(array).all():
         raise EditError(f"{what}: configurations must be finite numbers")
     return array

@@ -117,6 +117,16 @@ class RemoveFrames(BaseModel):
     count: int = Field(ge=1)
 
 
+class PutMotion(BaseModel):
+    """Give moving obstacle ``obstacle`` (its index among the obstacles, as in
+    ``obstacle/k``) its own frames in the path, in place of any it had; no rows take them
+    away. The robots' frames stay as they are."""
+
+    op: Literal["put_motion"] = "put_motion"
+    obstacle: int = Field(ge=0, lt=2**16)
+    configs: Rows
+
+
 class PutQuery(BaseModel):
     """Replace query ``index`` (its waypoints per robot, start first) or insert one there."""
 
@@ -149,6 +159,7 @@ Edit = Annotated[
     | MergeNodes
     | PutFrames
     | RemoveFrames
+    | PutMotion
     | PutQuery
     | RemoveQuery
     | Batch,
@@ -158,5 +169,5 @@ Batch.model_rebuild()
 
 ENVIRONMENT_EDITS = (PutMultibody, RemoveMultibody, SetBoundary)
 ROADMAP_EDITS = (PutNodes, RemoveNodes, PutEdges, RemoveEdges, MergeNodes)
-PATH_EDITS = (PutFrames, RemoveFrames)
+PATH_EDITS = (PutFrames, RemoveFrames, PutMotion)
 QUERY_EDITS = (PutQuery, RemoveQuery)

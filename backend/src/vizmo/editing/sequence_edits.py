@@ -1,20 +1,38 @@
 """Edits of paths (frames put, inserted and removed, for every robot the path moves at
-once) and of query sets (queries put, inserted and removed)."""
+once; a moving obstacle's own frames put or taken away) and of query sets (queries put,
+inserted and removed)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from vizmo.editing.configs import configuration_rows
-from vizmo.editing.edits import Edit, PutFrames, PutQuery, RemoveFrames, RemoveQuery, Rows
+from vizmo.editing.edits import (
+    Edit,
+    PutFrames,
+    PutMotion,
+    PutQuery,
+    RemoveFrames,
+    RemoveQuery,
+    Rows,
+)
 from vizmo.editing.errors import EditError
 from vizmo.model.sequences import Path, Query, QuerySet
 
 
-def _put_frames(path: Path, edit: PutFrames) -> tuple[Path, Edit, Edit]:
-    robots = sorted(path.configs)
-    if path.link_poses is not None or not robots:
+def _robot_frames(path: Path) -> int:
+    """How many frames the robots' configurations run to (a frame edit's range; the
+    obstacles' own frames may run longer), or an EditError for a path without any."""
+    if path.link_poses is not None:
         raise EditError("this path holds per-link poses, which cannot be edited frame by frame")
+    if not path.configs:
+        raise EditError("this path moves no robot")
+    return max(len(c) for c in path.configs.values())
+
+
+def _put_frames(path: Path, edit: PutFrames) -> tuple[Path, Edit, Edit]:
+    frames = _robot_frames(path)
+    robots = sorted(path.configs)
     if sorted(edit.configs) != robots:
         raise EditError(f"give frames for every robot the path moves: {robots}")
     new = {
@@ -25,7 +43,6 @@ def _put_frames(path: Path, edit: PutFrames) -> tuple[Path, Edit, Edit]:
     if len(counts) != 1 or 0 in counts:
         raise EditError("give the same number of frames (at least one) for every robot")
     count = counts.pop()
-    frames = path.frame_count
     end = edit.index if edit.insert else edit.index + count
     if edit.index > frames or end > frames:
         raise EditError(f"the path has {frames} frames")
@@ -64,22 +81,39 @@ def _node_ids(path: Path, start: int, end: int) -> dict[int, list[int]] | None:
 
 
 def _remove_frames(path: Path, edit: RemoveFrames) -> tuple[Path, Edit, Edit]:
-    if path.link_poses is not None or not path.configs:
-        raise EditError("this path holds per-link poses, which cannot be edited frame by frame")
+    frames = _robot_frames(path)
     end = edit.index + edit.count
-    if end > path.frame_count:
-        raise EditError(f"the path has {path.frame_count} frames")
+    if end > frames:
+        raise EditError(f"the path has {frames} frames")
     undo = PutFrames(
         index=edit.index,
         configs={r: c[edit.index : end].tolist() for r, c in path.configs.items()},
         insert=True,
         node_ids=_node_ids(path, edit.index, end),
     )
-    keep = np.ones(path.frame_count, bool)
+    keep = np.ones(frames, bool)
     keep[edit.index : end] = False
-    configs = {r: c[keep] for r, c in path.configs.items()}
-    node_ids = None if path.node_ids is None else {r: i[keep] for r, i in path.node_ids.items()}
+    configs = {r: c[keep[: len(c)]] for r, c in path.configs.items()}
+    node_ids = None
+    if path.node_ids is not None:
+        node_ids = {r: i[keep[: len(i)]] for r, i in path.node_ids.items()}
     return path.model_copy(update={"configs": configs, "node_ids": node_ids}), edit, undo
+
+
+def _put_motion(path: Path, edit: PutMotion) -> tuple[Path, Edit, Edit]:
+    """Whether the frames fit the obstacle (moving, its DOF count) is the environment's to
+    say: the caller checks the edited path against it."""
+    old = path.obstacles.get(edit.obstacle)
+    undo = PutMotion(obstacle=edit.obstacle, configs=[] if old is None else old.tolist())
+    obstacles = dict(path.obstacles)
+    if edit.configs:
+        width = len(edit.configs[0])
+        obstacles[edit.obstacle] = configuration_rows(
+            edit.configs, width, f"obstacle {edit.obstacle}"
+        )
+    else:
+        obstacles.pop(edit.obstacle, None)
+    return path.model_copy(update={"obstacles": obstacles}), edit, undo
 
 
 def apply_path_edit(path: Path, edit: Edit) -> tuple[Path, Edit, Edit]:
@@ -87,6 +121,8 @@ def apply_path_edit(path: Path, edit: Edit) -> tuple[Path, Edit, Edit]:
         return _put_frames(path, edit)
     if isinstance(edit, RemoveFrames):
         return _remove_frames(path, edit)
+    if isinstance(edit, PutMotion):
+        return _put_motion(path, edit)
     raise EditError(f"a path cannot take the edit {edit.op!r}")
 
 

@@ -11,6 +11,13 @@
   each of the N lines ``x y z rx ry rz`` for every link, angles in the legacy unit (turns,
   [0, 1) x 360 degrees). They are kept as :attr:`Path.link_poses`, angles in radians.
 
+Vizmo's own addition, the paths of moving obstacles (design.md: "give an obstacle its own
+path and play it with the robot's"): after the N lines, a section per obstacle,
+``#VIZMO_OBSTACLE k T`` and then T lines of obstacle k's DOF values (k counts the obstacles
+of the environment, as the collision world's ``obstacle/k`` names do; angles in units of pi,
+as in 2012 cfgs, whatever the version). PMPL reads N lines and never gets there; other
+readers skip the directive as a comment.
+
 Units of cfg values: see :mod:`vizmo.formats.cfg`.
 """
 
@@ -39,8 +46,11 @@ from vizmo.formats.roadmap import comment_lines
 from vizmo.formats.textio import read_text, write_text_atomic
 from vizmo.formats.tokens import Token, is_integer
 from vizmo.model import Environment, Path, PathVariant
+from vizmo.model.arrays import FloatArray
+from vizmo.model.dofs import dof_layout
 
 MAGIC = "VIZMO_PATH_FILE"
+OBSTACLE = "#VIZMO_OBSTACLE"
 _POSE = 6
 _TURN = angle_factor(indexed=False)
 
@@ -78,8 +88,53 @@ def _link_poses(lines: list[list[Token]], links: int, file: str | None) -> np.nd
     return poses
 
 
+def obstacle_units(environment: Environment | None, obstacle: int) -> CfgUnits:
+    """The units of moving obstacle ``obstacle``'s DOFs (unknown without an environment);
+    a ValueError if the environment has no such moving obstacle."""
+    if environment is None:
+        return CfgUnits()
+    obstacles = environment.obstacles
+    if not 0 <= obstacle < len(obstacles) or not obstacles[obstacle].moving:
+        raise ValueError(f"obstacle {obstacle} is not a moving obstacle of the environment")
+    return CfgUnits(dof_layout(obstacles[obstacle], environment.boundary))
+
+
+def _obstacle_paths(
+    lines: list[list[Token]], environment: Environment | None, file: str | None
+) -> dict[int, FloatArray]:
+    """The ``#VIZMO_OBSTACLE k T`` sections among the lines after the frames (other lines
+    there are skipped, as before the sections existed)."""
+    out: dict[int, FloatArray] = {}
+    at = 0
+    while at < len(lines):
+        line = lines[at]
+        at += 1
+        if line[0].text != OBSTACLE:
+            continue
+        what = f"'{OBSTACLE} obstacle frames'"
+        if len(line) != 3 or not all(is_integer(t.text) and len(t.text) < 10 for t in line[1:]):
+            raise token_error(line[min(len(line) - 1, 1)], "bad obstacle path header", what, file)
+        obstacle, count = int(line[1].text), int(line[2].text)
+        if obstacle in out:
+            raise token_error(line[1], "a second path for one obstacle", "another obstacle", file)
+        if count > len(lines) - at:
+            raise token_error(
+                line[2], "obstacle frame count out of range", f"at most {len(lines) - at}", file
+            )
+        try:
+            units = obstacle_units(environment, obstacle)
+        except ValueError as error:
+            raise token_error(line[1], str(error), "a moving obstacle's index", file) from None
+        body = lines[at : at + count]
+        at += count
+        width = units.dofs(0) or (len(body[0]) if body else 0)
+        rows = number_rows(body, width, f"obstacle {obstacle} DOF values", file)
+        out[obstacle] = units.to_model(rows.reshape(count, width), 0, indexed=True)
+    return out
+
+
 def loads(text: str, file: str | None = None, environment: Environment | None = None) -> Path:
-    lines = token_lines(text)
+    lines = token_lines(text, (OBSTACLE,))
     if len(lines) < 3:
         raise FormatError(
             "path file too short",
@@ -91,17 +146,20 @@ def loads(text: str, file: str | None = None, environment: Environment | None = 
     variant = _variant(lines[0], file)
     count = _single_integer(lines[2], "frame count", file, len(lines) - 3)
     body = lines[3 : 3 + count]
+    obstacles = _obstacle_paths(lines[3 + count :], environment, file)
     if variant is PathVariant.V20001022:
         links = _single_integer(lines[1], "link count", file, len(text))
         if links == 0 and count:
             raise token_error(lines[1][0], "no links", "a link count of 1 or more", file)
-        return Path(link_poses=_link_poses(body, links, file), variant=variant)
+        poses = _link_poses(body, links, file)
+        return Path(link_poses=poses, obstacles=obstacles, variant=variant)
     units = CfgUnits(environment)
     indexed = variant is PathVariant.V2012 or detect_indexed(body, units)
     reader = CfgLineReader(units, indexed, file)
     cfgs = [reader.parse(line) for line in body]
     return Path(
         configs=group_by_robot(cfgs, units, indexed),
+        obstacles=obstacles,
         variant=PathVariant.V2012 if indexed else PathVariant.V20001125,
     )
 
@@ -145,6 +203,9 @@ def dumps(
         second = str(max(len(path.configs), 1))
         rows = interleave(path.configs, CfgUnits(environment), indexed)
     lines = [f"{MAGIC}   Path Version {variant.value}", second, str(len(rows)), *rows]
+    for obstacle, configs in sorted(path.obstacles.items()):
+        values = obstacle_units(environment, obstacle).to_file(configs, 0, indexed=True)
+        lines += [f"{OBSTACLE} {obstacle} {len(configs)}", *format_cfgs(values, None)]
     lines += comment_lines(comments)
     return "".join(line + "\n" for line in lines)
 

@@ -214,7 +214,7 @@ def environment_transforms(
     stands at rest (a read-only broadcast view).
     """
     robot_rows = environment.robot_indices
-    obstacle_rows = [i for i, m in enumerate(environment.multibodies) if not m.is_robot]
+    obstacle_rows = environment.obstacle_indices
     posed = {robot_rows[k]: np.atleast_2d(np.asarray(q, np.float64)) for k, q in robots.items()}
     for k, q in (obstacles or {}).items():
         index = obstacle_rows[k]

@@ -220,5 +220,11 @@ class Environment(DomainModel):
         return [m for m in self.multibodies if not m.is_robot]
 
     @property
+    def obstacle_indices(self) -> list[int]:
+        """Index into ``multibodies`` of each obstacle; obstacle k (``obstacle/k``, the key
+        of a moving obstacle's configurations) is ``obstacles[k]``."""
+        return [i for i, m in enumerate(self.multibodies) if not m.is_robot]
+
+    @property
     def body_count(self) -> int:
         return sum(len(m.bodies) for m in self.multibodies)

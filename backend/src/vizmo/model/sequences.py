@@ -14,9 +14,9 @@ RobotSequences = dict[int, Floats]
 
 
 def _check_sequences(value: dict[int, np.ndarray]) -> dict[int, np.ndarray]:
-    for robot, configs in value.items():
+    for key, configs in value.items():
         if configs.ndim != 2:
-            raise ValueError(f"robot {robot}: configurations must be a (T, D) array")
+            raise ValueError(f"sequence {key}: configurations must be a (T, D) array")
     return value
 
 
@@ -40,15 +40,20 @@ class Path(DomainModel):
     configs: RobotSequences = Field(default_factory=dict)
     link_poses: Floats | None = None
     node_ids: dict[int, Ints] | None = None
+    obstacles: RobotSequences = Field(default_factory=dict)
+    """Moving obstacle index (among the obstacles) -> (T, D) configurations: the obstacle's
+    own path, played on the same clock as the robots' (a shorter one holds its last
+    configuration)."""
     variant: PathVariant = PathVariant.V2012
 
-    _v = field_validator("configs")(_check_sequences)
+    _v = field_validator("configs", "obstacles")(_check_sequences)
 
     @property
     def frame_count(self) -> int:
+        sequences = [len(c) for c in self.obstacles.values()]
         if self.link_poses is not None:
-            return int(self.link_poses.shape[0])
-        return max((len(c) for c in self.configs.values()), default=0)
+            return max([int(self.link_poses.shape[0]), *sequences])
+        return max([len(c) for c in self.configs.values()] + sequences, default=0)
 
 
 class Query(DomainModel):

@@ -34,9 +34,11 @@ from vizmo.scene.intermediates import roadmap_intermediates, roadmap_intermediat
 from vizmo.scene.layouts import BUFFER_LAYOUTS, BufferLayout, BufferSection
 from vizmo.scene.positions import (
     anchor_body,
+    check_path_robots,
     components_by_size,
     matrix_poses,
     node_positions,
+    obstacle_frames,
     path_buffer,
     path_poses,
     rest_configuration,
@@ -81,6 +83,7 @@ __all__ = [
     "SceneRoadmap",
     "anchor_body",
     "body_rows",
+    "check_path_robots",
     "check_row",
     "components_by_size",
     "current_configurations",
@@ -104,6 +107,7 @@ __all__ = [
     "matrix_poses",
     "node_info",
     "node_positions",
+    "obstacle_frames",
     "path_buffer",
     "path_poses",
     "path_validity",

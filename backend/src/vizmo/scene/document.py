@@ -19,7 +19,12 @@ from vizmo.model.dofs import Dof, DofKind, dof_layout
 from vizmo.model.environment import Boundary, BoundaryShape, Environment, MultiBodyKind
 from vizmo.model.roadmap import Roadmap
 from vizmo.model.sequences import Path, QuerySet
-from vizmo.scene.positions import components_by_size, rest_configuration, robot_multibody
+from vizmo.scene.positions import (
+    check_path_robots,
+    components_by_size,
+    rest_configuration,
+    robot_multibody,
+)
 
 DEFAULT_ROBOT_COLOR = (0.2, 0.5, 0.9, 1.0)
 DEFAULT_OBSTACLE_COLOR = (0.6, 0.6, 0.6, 1.0)
@@ -69,9 +74,15 @@ class SceneMultiBody(BaseModel):
     moving: bool = Field(description="A moving obstacle (animated, never planned for).")
     robot: int | None = Field(description="Robot index (among the robots); null for obstacles.")
     bodies: list[int] = Field(description="Indices of its bodies in the document's bodies.")
-    dofs: list[SceneDof] = Field(description="Robots only: the DOFs in configuration order.")
+    obstacle: int | None = Field(
+        description="Obstacle index (among the obstacles, as in obstacle/k); null for robots."
+    )
+    dofs: list[SceneDof] = Field(
+        description="Robots and moving obstacles: the DOFs in configuration order."
+    )
     configuration: list[float] | None = Field(
-        description="Robots only: the configuration the bodies' matrices show."
+        description="The configuration the bodies' matrices show: a robot's, or a moving "
+        "obstacle's at the path's first frame; null for an obstacle at rest."
     )
 
 
@@ -116,6 +127,10 @@ class ScenePath(BaseModel):
     """The path shown; its frames come as a path frames buffer."""
 
     robots: list[int] = Field(description="The robots the path moves.")
+    obstacles: list[int] = Field(
+        description="The moving obstacles the path moves too (obstacle indices): each has "
+        "its own frames, played on the path's clock."
+    )
     frames: int = Field(description="Frame count (T of the path frames buffer).")
     node_ids: list[int] | None = Field(
         description="Roadmap node id of each frame (-1 between nodes), if the path names them."
@@ -285,6 +300,7 @@ def _scene_path(environment: Environment, path: Path, roadmap: Roadmap | None) -
         robots = sorted(r for r, configs in path.configs.items() if len(configs))
     return ScenePath(
         robots=robots,
+        obstacles=sorted(k for k, configs in path.obstacles.items() if len(configs)),
         frames=path.frame_count,
         node_ids=node_ids,
         link_poses=path.link_poses is not None,
@@ -299,31 +315,33 @@ def scene_document(
     path: Path | None = None,
 ) -> SceneDocument:
     """The document of an environment (its meshes loaded) with what is shown over it. Robots
-    stand at :func:`current_configurations`, obstacles at rest."""
+    stand at :func:`current_configurations`, obstacles at rest or, those the path moves, at
+    its first frame."""
     if roadmap is not None:
         robot_multibody(environment, roadmap.robot)
     for moved in sorted(path.configs if path else []):
         robot_multibody(environment, moved)
+    if path is not None:
+        check_path_robots(environment, path)
     configurations = current_configurations(
         environment, queries=queries, roadmap=roadmap, path=path
     )
+    first_frames = {k: c[0] for k, c in (path.obstacles if path else {}).items() if len(c)}
     robot_of = {row: k for k, row in enumerate(environment.robot_indices)}
+    obstacle_of = {row: k for k, row in enumerate(environment.obstacle_indices)}
     names = multibody_names(environment)
     bodies: list[SceneBody] = []
     multibodies: list[SceneMultiBody] = []
     placed: list[np.ndarray] = []
     for index, multibody in enumerate(environment.multibodies):
         tree = KinematicTree(multibody)
-        robot = robot_of.get(index)
-        if robot is None:
-            transforms = tree.rest_transforms()
-            dofs: list[SceneDof] = []
-            configuration = None
-        else:
-            transforms = tree.transforms(configurations[robot])
-            layout = dof_layout(multibody, environment.boundary)
-            dofs = [_scene_dof(d) for d in layout.dofs]
-            configuration = configurations[robot].tolist()
+        robot, obstacle = robot_of.get(index), obstacle_of.get(index, -1)
+        posed = configurations[robot] if robot is not None else first_frames.get(obstacle)
+        transforms = tree.rest_transforms() if posed is None else tree.transforms(posed)
+        dofs: list[SceneDof] = []
+        if multibody.has_dofs:
+            dofs = [_scene_dof(d) for d in dof_layout(multibody, environment.boundary).dofs]
+        configuration = None if posed is None else posed.tolist()
         matrices = geometry_transforms(
             transforms[0], recentring_offsets(multibody, environment.meshes)
         )
@@ -349,6 +367,7 @@ def scene_document(
                 label=multibody.label,
                 moving=multibody.moving,
                 robot=robot,
+                obstacle=None if robot is not None else obstacle,
                 bodies=list(range(first, len(bodies))),
                 dofs=dofs,
                 configuration=configuration,

@@ -91,11 +91,29 @@ def matrix_poses(matrices: npt.ArrayLike) -> FloatArray:
 
 
 def check_path_robots(environment: Environment, path: Path) -> None:
-    """A ValueError unless every robot the path moves exists."""
+    """A ValueError unless every robot the path moves exists, and every obstacle it moves is
+    a moving obstacle with as many values per frame as it has DOFs."""
     count = len(environment.robots)
     unknown = sorted(set(path.configs) - set(range(count)))
     if unknown:
         raise ValueError(f"the path moves robots {unknown}, the environment has {count}")
+    obstacles = environment.obstacles
+    for k, configs in sorted(path.obstacles.items()):
+        if not 0 <= k < len(obstacles) or not obstacles[k].moving:
+            raise ValueError(f"the path moves obstacle {k}, which is not a moving obstacle")
+        size = dof_layout(obstacles[k], environment.boundary).size
+        if configs.shape[1] != size:
+            raise ValueError(
+                f"the path gives obstacle {k} {configs.shape[1]} values a frame, it has {size} DOFs"
+            )
+
+
+def _held(configs: FloatArray, frames: int) -> FloatArray:
+    """A sequence run to ``frames`` frames, its last configuration held."""
+    missing = frames - len(configs)
+    if missing <= 0:
+        return configs
+    return np.concatenate([configs, np.repeat(configs[-1:], missing, axis=0)])
 
 
 def robot_frames(
@@ -114,10 +132,14 @@ def robot_frames(
         if fallback is None:
             fallback = robot_rest_configuration(environment, robot)
         return np.asarray(fallback, np.float64).reshape(1, -1)
-    missing = path.frame_count - len(configs)
-    if not missing:
-        return configs
-    return np.concatenate([configs, np.repeat(configs[-1:], missing, axis=0)])
+    return _held(configs, path.frame_count)
+
+
+def obstacle_frames(path: Path) -> dict[int, FloatArray]:
+    """Moving obstacle index -> (T, D) configurations at each frame of the path, for the
+    obstacles the path moves (those it does not move stand at rest)."""
+    frames = path.frame_count
+    return {k: _held(c, frames) for k, c in sorted(path.obstacles.items()) if len(c)}
 
 
 def _link_transforms(environment: Environment, path: Path) -> FloatArray | None:
@@ -130,7 +152,7 @@ def _link_transforms(environment: Environment, path: Path) -> FloatArray | None:
         raise ValueError(
             f"the path poses {path.link_poses.shape[1]} links, the robots have {links} bodies"
         )
-    return link_pose_transforms(path.link_poses)
+    return _held(link_pose_transforms(path.link_poses), path.frame_count)
 
 
 def path_poses(
@@ -138,11 +160,14 @@ def path_poses(
 ) -> FloatArray:
     """(T, B, 7) geometry poses (see :func:`matrix_poses`) of every body of every multibody,
     in environment order, at each path frame. Robots the path does not move stand at
-    ``rest[robot]`` (default: :func:`rest_configuration`), obstacles at their rest pose."""
+    ``rest[robot]`` (default: :func:`rest_configuration`), obstacles at their rest pose
+    unless the path moves them."""
     check_path_robots(environment, path)
     frames = path.frame_count
     links = _link_transforms(environment, path)
     robot_of = {row: k for k, row in enumerate(environment.robot_indices)}
+    moved = obstacle_frames(path)
+    obstacle_of = {row: k for k, row in enumerate(environment.obstacle_indices)}
     out = np.empty((frames, environment.body_count, 7))
     start = link = 0
     for index, multibody in enumerate(environment.multibodies):
@@ -154,6 +179,8 @@ def path_poses(
             link += count
         elif robot is not None:
             transforms = tree.transforms(robot_frames(environment, path, robot, rest=rest))
+        elif obstacle_of[index] in moved:
+            transforms = tree.transforms(moved[obstacle_of[index]])
         else:
             transforms = tree.rest_transforms()
         offsets = recentring_offsets(multibody, environment.meshes)

@@ -19,7 +19,7 @@ from vizmo.model.environment import Environment
 from vizmo.model.roadmap import Roadmap
 from vizmo.model.sequences import Path
 from vizmo.scene.buffers import encode_roadmap_validity
-from vizmo.scene.positions import check_path_robots, robot_frames
+from vizmo.scene.positions import check_path_robots, obstacle_frames, robot_frames
 from vizmo.scene.roadmap_index import RoadmapIndex
 
 
@@ -55,8 +55,9 @@ def path_validity(
     world: CollisionWorld, path: Path, *, rest: Mapping[int, npt.ArrayLike] | None = None
 ) -> PathValidity:
     """Every frame checked with all robots: those the path does not move stand at
-    ``rest[robot]`` (as in the path frames buffer), moving obstacles at rest. A path of legacy
-    per-link poses has no configurations to check: a ValueError."""
+    ``rest[robot]`` (as in the path frames buffer), moving obstacles along their paths in
+    the path (or at rest). A path of legacy per-link poses has no configurations to check:
+    a ValueError."""
     environment = world.environment
     if path.link_poses is not None:
         raise ValueError(
@@ -71,7 +72,7 @@ def path_validity(
     for robot in range(len(environment.robots)):
         rows = robot_frames(environment, path, robot, rest=rest)
         configs[robot] = np.broadcast_to(rows, (frames, rows.shape[1]))
-    result = check_batch(world, configs)
+    result = check_batch(world, configs, obstacle_frames(path))
     assert result.collisions is not None
     rows_of = body_rows(environment)
     colliding = [

@@ -101,10 +101,7 @@ def _matrix(
 ) -> tuple[dict[int, FloatArray], int]:
     """Validated (N, D) arrays: every index exists, every row has the multibody's DOF count
     and finite values, every array the same N."""
-    if obstacles:
-        pool = [i for i, m in enumerate(environment.multibodies) if not m.is_robot]
-    else:
-        pool = environment.robot_indices
+    pool = environment.obstacle_indices if obstacles else environment.robot_indices
     out: dict[int, FloatArray] = {}
     for k, configs in rows.items():
         if not 0 <= k < len(pool):
@@ -162,7 +159,7 @@ def kinematics(
     environment = env.environment
     robots, moving, size = _posed(environment, body)
     transforms = environment_transforms(environment, robots, moving)
-    obstacle_rows = [i for i, m in enumerate(environment.multibodies) if not m.is_robot]
+    obstacle_rows = environment.obstacle_indices
     named = {row: f"robot/{k}" for k, row in enumerate(environment.robot_indices) if k in robots}
     named |= {obstacle_rows[k]: f"obstacle/{k}" for k in moving}
     names: list[str] = []

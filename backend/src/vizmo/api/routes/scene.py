@@ -35,6 +35,7 @@ from vizmo.scene import (
     RoadmapEdgeInfo,
     RoadmapIndex,
     RoadmapNodeInfo,
+    check_path_robots,
     check_row,
     current_configurations,
     edge_info,
@@ -42,11 +43,13 @@ from vizmo.scene import (
     encode_mesh,
     encode_roadmap_configs,
     node_info,
+    obstacle_frames,
     path_buffer,
     path_validity,
     roadmap_buffer,
     roadmap_intermediates_buffer,
     roadmap_validity_buffer,
+    robot_frames,
     scene_document,
 )
 from vizmo.scene.document import SceneDocument
@@ -255,7 +258,14 @@ def get_environment(access: ViewerDep, services: ServicesDep, opened: OpenedDep)
 class PathFrame(BaseModel):
     frame: int
     frames: int = Field(description="frame count of the path")
+    robot_frames: int = Field(
+        description="how many frames the robots' configurations run to (what frame edits "
+        "take); later frames hold their last, while obstacles' own frames go on"
+    )
     configs: dict[int, list[float]] = Field(description="robot index -> its configuration")
+    obstacles: dict[int, list[float]] = Field(
+        description="moving obstacle index -> its configuration, for the obstacles the path moves"
+    )
     node_ids: dict[int, int] | None = Field(
         description="robot index -> the roadmap node the frame stands on (-1: none)"
     )
@@ -272,20 +282,29 @@ def path_frame(
     frame: Annotated[int, Query(ge=0)],
 ) -> PathFrame:
     _required(opened, "env", "path")
-    robot_path = _load(
-        services, access.workspace.id, Opened(env=opened.env, path=opened.path)
-    ).path()
+    scene = _load(services, access.workspace.id, Opened(env=opened.env, path=opened.path))
+    robot_path = scene.path()
     assert robot_path is not None
-    if robot_path.link_poses is not None or not robot_path.configs:
+    if robot_path.link_poses is not None:
         raise ApiError(422, "invalid", f"{opened.path} holds per-link poses, not configurations")
     if frame >= robot_path.frame_count:
         raise ApiError(422, "invalid", f"{opened.path} has {robot_path.frame_count} frames")
+    environment = scene.env.environment
+    try:
+        check_path_robots(environment, robot_path)
+    except ValueError as error:
+        raise ApiError(422, "invalid", f"{opened.path}: {error}") from None
     ids = robot_path.node_ids
+    held = {r: robot_frames(environment, robot_path, r) for r in robot_path.configs}
     return PathFrame(
         frame=frame,
         frames=robot_path.frame_count,
-        configs={r: c[frame].tolist() for r, c in robot_path.configs.items()},
-        node_ids=None if ids is None else {r: int(i[frame]) for r, i in ids.items()},
+        robot_frames=max((len(c) for c in robot_path.configs.values()), default=0),
+        configs={r: c[min(frame, len(c) - 1)].tolist() for r, c in held.items()},
+        obstacles={k: c[frame].tolist() for k, c in obstacle_frames(robot_path).items()},
+        node_ids=None
+        if ids is None
+        else {r: int(i[frame]) if frame < len(i) else -1 for r, i in ids.items()},
     )
 
 
