@@ -30,7 +30,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from vizmo.api.app import create_app
 from vizmo.api.settings import Settings
-from vizmo.demo.scenes import narrow, write_demo
+from vizmo.demo.scenes import crossing, narrow, write_demo
 from vizmo.formats import path as path_format
 from vizmo.formats import roadmap as roadmap_format
 from vizmo.model import Path as RobotPath
@@ -94,6 +94,15 @@ def scene_files() -> dict[str, bytes]:
         roadmap_format.write(roadmap, target / "narrow.map", demo.environment)
         motion = RobotPath(configs={0: np.array([start, goal])})
         path_format.write(motion, target / "narrow.path", demo.environment)
+        return {path.name: path.read_bytes() for path in sorted(target.iterdir())}
+
+
+@functools.cache
+def crossing_files() -> dict[str, bytes]:
+    """The crossing demo (a door, obstacle 2, sliding across a corridor along its own path in
+    ``crossing.path``) as file name -> content."""
+    with tempfile.TemporaryDirectory() as folder:
+        target = write_demo(crossing(), Path(folder))[0].parent
         return {path.name: path.read_bytes() for path in sorted(target.iterdir())}
 
 

@@ -82,7 +82,7 @@ class Served:
 
 SERVE_STARTUP = 60.0
 """Seconds a first ``vizmo serve`` start may take: migrations, the admin, and planning the
-three demos (about 10 s on an idle machine)."""
+demos (about 10 s on an idle machine)."""
 
 
 @contextmanager

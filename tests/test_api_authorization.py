@@ -430,6 +430,13 @@ EDIT_ROUTES = [
     ),
     Route(
         "GET",
+        f"{W}/scene/obstacle-path",
+        Role.VIEWER,
+        422,
+        lambda c, t: c.get(f"{t.base}/scene/obstacle-path", params={**SCENE, "obstacle": 0}),
+    ),
+    Route(
+        "GET",
         f"{W}/scene/environment",
         Role.VIEWER,
         200,

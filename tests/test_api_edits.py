@@ -16,6 +16,7 @@ from tests.api_support import (
     API,
     Api,
     connect,
+    crossing_files,
     download,
     error_of,
     make_app,
@@ -23,10 +24,6 @@ from tests.api_support import (
     scene_files,
     upload,
 )
-from vizmo.demo.scenes import crossing
-from vizmo.formats import byu
-from vizmo.formats import env as env_format
-from vizmo.formats import path as path_format
 from vizmo.formats import roadmap as roadmap_format
 from vizmo.model import Environment
 from vizmo.scene import decode_roadmap_configs
@@ -437,27 +434,20 @@ def test_a_malformed_dragged_multibody_or_a_deleted_file_is_a_clear_refusal(
     assert "deleted at revision 2" in error_of(gone, 404)["message"]
 
 
-def _crossing_files() -> dict[str, bytes]:
-    """The crossing demo (a door sliding across a corridor, obstacle 2) as workspace files."""
-    demo = crossing()
-    assert demo.path is not None
-    environment = demo.environment
-    files = {name: byu.dumps(mesh).encode() for name, mesh in environment.meshes.items()}
-    files["crossing.env"] = env_format.dumps(environment).encode()
-    files["crossing.path"] = path_format.dumps(demo.path, environment).encode()
-    return files
-
-
 def test_a_moving_obstacle_gets_a_path_of_its_own_saved_in_the_path_file(
     started: tuple[Api, TestClient, str],
 ) -> None:
     _api, client, workspace = started
-    assert upload(client, workspace, _crossing_files()).status_code == 201
+    assert upload(client, workspace, crossing_files()).status_code == 201
     opened = {"env": "crossing.env", "path": "crossing.path"}
     base = f"{API}/workspaces/{workspace}"
     frame = client.get(f"{base}/scene/path-frame", params={**opened, "frame": 50}).json()
     assert frame["frames"] == frame["robot_frames"] == 100
     assert set(frame["obstacles"]) == {"2"} and abs(frame["obstacles"]["2"][1]) < 0.1
+    own = client.get(f"{base}/scene/obstacle-path", params={**opened, "obstacle": 2}).json()
+    assert own["frames"] == 100 and len(own["configs"]) == 100 and own["configs"][0] == [0, 2]
+    wall = client.get(f"{base}/scene/obstacle-path", params={**opened, "obstacle": 0})
+    assert "obstacle 0 is not a moving obstacle" in error_of(wall, 422)["message"]
     validity = f"{base}/scene/path-validity"
     assert client.get(validity, params=opened).json()["invalid"] > 0
 
@@ -474,8 +464,8 @@ def test_a_moving_obstacle_gets_a_path_of_its_own_saved_in_the_path_file(
     late = client.get(f"{base}/scene/path-frame", params={**opened, "frame": 110}).json()
     assert late["robot_frames"] == 100 and late["configs"]["0"] == [4.0, 0.0]
 
-    wall = edit({"op": "put_motion", "obstacle": 0, "configs": [[0.0, 1.0]]})
-    assert "obstacle 0, which is not a moving obstacle" in error_of(wall, 422)["message"]
+    static = edit({"op": "put_motion", "obstacle": 0, "configs": [[0.0, 1.0]]})
+    assert "obstacle 0, which is not a moving obstacle" in error_of(static, 422)["message"]
     wide = edit({"op": "put_motion", "obstacle": 2, "configs": [[0.0, 1.0, 0.5]]})
     assert "3 values a frame, it has 2 DOFs" in error_of(wide, 422)["message"]
 

@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 from playwright.sync_api import Browser, BrowserContext, Page
 
-from tests.api_support import scene_files
+from tests.api_support import crossing_files, scene_files
 from tests.browser import VIEWPORT, ApiClient, chromium, log_in, scene_report, wait_ready
 from tests.servers import Served, vizmo_serve
 
@@ -314,3 +314,90 @@ def test_a_scaled_obstacle_gets_a_scaled_mesh_and_meets_the_robot(
     assert "plate-x1-3-1.g" in files
     document = api.scene(workspace, env="narrow.env")["document"]
     assert document["bodies"][1]["mesh"] == "plate-x1-3-1.g"
+
+
+def go_to_frame(page: Page, frame: int) -> None:
+    """The timeline at frame ``frame`` (0-based; the field counts from 1)."""
+    field = page.get_by_label("Go to frame")
+    field.fill(str(frame + 1))
+    field.press("Enter")
+    page.wait_for_function(f"() => window.__vizmoTest().frame === {frame}")
+
+
+def test_a_moving_obstacle_plays_its_own_path_and_is_moved_at_a_frame(
+    context: BrowserContext, server: Served, api: ApiClient, tmp_path: Path
+) -> None:
+    workspace = api.create(f"editing-{next(_names)}", crossing_files())
+    page = _page(context)
+    door = 3  # the robot's body, the two walls', then the door's
+    report = open_scene(page, server, workspace, env="crossing.env", path="crossing.path")
+    assert report["pathFrames"] == 100
+    # The door closes on the robot in the middle of the path: those frames are red.
+    wait_report(page, "r.collidingFrames > 0")
+    at_start = scene_report(page, bodies=[door])["bodyPositions"][0]
+    go_to_frame(page, 25)
+    assert scene_report(page, bodies=[door])["bodyPositions"][0] != pytest.approx(at_start)
+
+    page.get_by_text("Moving obstacle 3", exact=True).click()
+    summary = page.locator("[data-testid=obstacle-motion-summary]")
+    summary.get_by_text("100 frames", exact=False).wait_for()
+    page.get_by_role("button", name="Clear its path").click()
+    wait_report(page, "r.collidingFrames === 0")  # at rest the door stands open
+    summary.get_by_text("None yet", exact=False).wait_for()
+
+    # Closed at frame 51 (index 50): it slides down from its rest pose and stays, in the
+    # robot's way.
+    go_to_frame(page, 50)
+    set_dof(page, "y", 0.0)
+    wait_report(page, "r.collidingFrames > 0")
+    summary.get_by_text("51 frames, keys at frames 1, 51", exact=False).wait_for()
+    assert scene_report(page, bodies=[door])["bodyPositions"][0][1] == pytest.approx(0.0, abs=1e-6)
+    page.locator("canvas[data-vizmo=view]").focus()
+    page.keyboard.press("Control+z")
+    wait_report(page, "r.collidingFrames === 0")
+    page.keyboard.press("Control+Shift+z")
+    wait_report(page, "r.collidingFrames > 0")
+
+    page.get_by_role("button", name="Save (4)").click()  # clear, key, undo, redo
+    page.get_by_role("menuitem", name="Save crossing.path 4 edits").click()
+    page.get_by_role("button", name="Save", exact=True).wait_for()
+    for name in ("crossing.env", "crossing.path", "robot.g", "wall.g", "door.g"):
+        (tmp_path / name).write_bytes(
+            api.client.get(f"/workspaces/{workspace}/files/{name}").content
+        )
+    assert "#VIZMO_OBSTACLE 2 51" in (tmp_path / "crossing.path").read_text()
+    checked = subprocess.run(
+        [
+            str(VIZMO),
+            "check",
+            str(tmp_path / "crossing.env"),
+            "--path",
+            str(tmp_path / "crossing.path"),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    # The robot's box meets the door's in x on frames 44-55, where the door is down by then.
+    assert json.loads(checked.stdout)["invalid"] == 12
+
+
+def test_an_obstacle_made_moving_gets_a_path_of_its_own(
+    context: BrowserContext, server: Served, api: ApiClient
+) -> None:
+    workspace = api.create(f"editing-{next(_names)}", crossing_files())
+    page = _page(context)
+    opened = {"env": "crossing.env", "path": "crossing.path"}
+    open_scene(page, server, workspace, **opened)
+    page.get_by_text("Obstacle 1", exact=True).click()
+    page.get_by_label("moving", exact=True).click(force=True)  # checked once the edit is in
+    page.get_by_text("Moving obstacle 1", exact=True).wait_for()
+    summary = page.locator("[data-testid=obstacle-motion-summary]")
+    summary.get_by_text("None yet", exact=False).wait_for()
+    go_to_frame(page, 10)
+    set_dof(page, "rz", 45)  # a 2D scene: the wall turns about z
+    summary.get_by_text("11 frames, keys at frames 1, 11", exact=False).wait_for()
+    document = api.client.get(f"/workspaces/{workspace}/scene", params=opened).json()["document"]
+    assert document["path"]["obstacles"] == [0, 2]
+    wall = document["multibodies"][1]
+    assert wall["moving"] and [d["name"] for d in wall["dofs"]] == ["x", "y", "rz"]

@@ -32,6 +32,7 @@ PASSWORD = "browser-admin-pw"
 INVALID = "#ff1a8c"
 """The color of invalid nodes and edges (frontend/src/scene/colors.ts)."""
 DEMOS = ["narrow", "arm", "maze"]
+"""The demos planned with a roadmap (crossing comes with a hand-made path and no map)."""
 THROUGH_PLATES = [
     [0.0, 0.0, 0.0, 0, 0, 0],  # in the slot: valid
     [0.0, 0.75, 0.0, 0, 0, 0],  # in the upper plate

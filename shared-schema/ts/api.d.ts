@@ -746,6 +746,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/scene/obstacle-path": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A moving obstacle's own frames in a path (?env=&path=&obstacle=), to edit them */
+        get: operations["obstacle_path_api_v1_workspaces__workspace_id__scene_obstacle_path_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/workspaces/{workspace_id}/scene/path-frame": {
         parameters: {
             query?: never;
@@ -1971,6 +1988,24 @@ export interface components {
          * @enum {string}
          */
         MultiBodyKind: "active" | "passive" | "internal" | "surface";
+        /** ObstaclePath */
+        ObstaclePath: {
+            /**
+             * Configs
+             * @description the obstacle's own frames; none when the path leaves it at rest
+             */
+            configs: number[][];
+            /**
+             * Frames
+             * @description frame count of the whole path
+             */
+            frames: number;
+            /**
+             * Obstacle
+             * @description the moving obstacle's index among the obstacles
+             */
+            obstacle: number;
+        };
         /** OverlaidConfigurations */
         OverlaidConfigurations: {
             /**
@@ -4994,6 +5029,43 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Environment"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    obstacle_path_api_v1_workspaces__workspace_id__scene_obstacle_path_get: {
+        parameters: {
+            query: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                obstacle: number;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ObstaclePath"];
                 };
             };
             /** @description Validation Error */

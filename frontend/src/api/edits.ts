@@ -36,13 +36,17 @@ export const getEnvironment = (
 /** Multibody index -> a multibody in place of the environment's, for one check. */
 export type Overlay = Record<string, MultiBody>;
 
+/** Robot (or moving obstacle) index -> its configuration rows. */
+export type ConfigRows = Record<string, number[][]>;
+
 export const checkCollision = (
   id: string,
   env: string,
-  robots: Record<string, number[][]>,
+  robots: ConfigRows,
   multibodies: Overlay = {},
+  obstacles: ConfigRows = {},
 ): Promise<CollisionResponse> =>
-  sendJson("POST", `${base(id)}/compute/collision`, { env, robots, multibodies });
+  sendJson("POST", `${base(id)}/compute/collision`, { env, robots, multibodies, obstacles });
 
 export const checkPathWith = (
   id: string,
@@ -52,6 +56,19 @@ export const checkPathWith = (
   sendJson("POST", `${base(id)}/scene/path-validity`, { ...files, multibodies });
 
 export type PathFrame = Schema<"PathFrame">;
+export type ObstaclePath = Schema<"ObstaclePath">;
+
+/** A moving obstacle's own frames in the path (none: it stands at rest). */
+export const getObstaclePath = (
+  id: string,
+  files: SceneFiles,
+  obstacle: number,
+  signal?: AbortSignal,
+): Promise<ObstaclePath> =>
+  getJson(
+    `${base(id)}/scene/obstacle-path?${openedQuery({ env: files.env, path: files.path ?? null })}&obstacle=${obstacle}`,
+    signal,
+  );
 
 export const getPathFrame = (
   id: string,

@@ -83,6 +83,39 @@ export function placeMultibody(
   return put(file, index, movedMultibody(multibody, delta), `place ${nameOf(multibody, index)}`);
 }
 
+/**
+ * An obstacle made moving (a free base that turns: planar in a 2D scene, volumetric in 3D, so
+ * that a path can move it) or static again, standing where it stood.
+ */
+export function setMoving(
+  env: EnvironmentModel,
+  file: string,
+  index: number,
+  moving: boolean,
+): Command {
+  const multibody = multibodyOf(env, index);
+  const boundary = env.boundary;
+  const dimension =
+    boundary?.shape === "sphere" ? (boundary.center?.length ?? 3) : (boundary?.ranges?.length ?? 3);
+  const bases = new Set(baseBodies(multibody));
+  const bodies = multibody.bodies.map((body, i): Body => {
+    if (!bases.has(i)) return body;
+    if (!moving) return { ...body, base_type: null, base_motion: null };
+    return {
+      ...body,
+      base_type: dimension === 2 ? "planar" : "volumetric",
+      base_motion: "rotational",
+    };
+  });
+  const name = nameOf(multibody, index);
+  return put(
+    file,
+    index,
+    { ...multibody, bodies, moving },
+    moving ? `make ${name} moving` : `make ${name} static`,
+  );
+}
+
 export function recolorMultibody(
   env: EnvironmentModel,
   file: string,
@@ -206,9 +239,10 @@ export function mergeNodes(file: string, keep: number, ids: number[]): Command {
 /** Robot index -> its configuration rows. */
 export type Rows = Record<string, number[][]>;
 
+/** Frames are counted from 1 in labels, as the timeline does. */
 export function putFrames(file: string, index: number, configs: Rows, insert: boolean): Command {
   return {
-    label: insert ? `insert frame ${index}` : `change frame ${index}`,
+    label: insert ? `insert frame ${index + 1}` : `change frame ${index + 1}`,
     file,
     edit: { op: "put_frames", index, configs, insert, node_ids: null },
   };
@@ -216,10 +250,21 @@ export function putFrames(file: string, index: number, configs: Rows, insert: bo
 
 export function removeFrames(file: string, index: number, count: number): Command {
   return {
-    label: count === 1 ? `delete frame ${index}` : `delete frames ${index}–${index + count - 1}`,
+    label:
+      count === 1 ? `delete frame ${index + 1}` : `delete frames ${index + 1}–${index + count}`,
     file,
     edit: { op: "remove_frames", index, count },
   };
+}
+
+/** A moving obstacle's own frames in the path (none: it stands at rest again). */
+export function putMotion(
+  file: string,
+  obstacle: number,
+  configs: number[][],
+  label: string,
+): Command {
+  return { label, file, edit: { op: "put_motion", obstacle, configs } };
 }
 
 export function putQuery(file: string, index: number, waypoints: Rows, insert: boolean): Command {

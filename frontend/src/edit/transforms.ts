@@ -66,6 +66,24 @@ export function baseMatrix(dofs: readonly SceneDof[], config: readonly number[])
   });
 }
 
+/** The configuration that places a base as `transform` does (a moving obstacle's rest
+ * placement as a configuration): its base DOFs from the transform, the others 0, all within
+ * their bounds. */
+export function baseConfiguration(dofs: readonly SceneDof[], transform: Transform): number[] {
+  const c = baseColumns(dofs);
+  const out = dofs.map((d) => clamp(0, d));
+  const values: [number, number][] = [
+    [c.x, transform.position[0]],
+    [c.y, transform.position[1]],
+    [c.z, transform.position[2]],
+    [c.rx, transform.rotation[0]],
+    [c.ry, transform.rotation[1]],
+    [c.rz, transform.rotation[2]],
+  ];
+  for (const [column, value] of values) if (column >= 0) out[column] = clamp(value, dofs[column]!);
+  return out;
+}
+
 /**
  * The configuration with its base moved by the world motion `delta`; the base DOFs a robot does
  * not have (a planar one's z, rx, ry) stay out: the motion is projected onto those it has (the

@@ -5,7 +5,7 @@
  * second while dragging, the colliding bodies red and the pairs listed. `onCommit` gets the
  * configuration settled on (a released drag or slider, a typed number): one edit.
  */
-import { Badge, Group, Stack, Text } from "@mantine/core";
+import { Stack, Text } from "@mantine/core";
 import { useEffect, useMemo, useRef, useState } from "react";
 import type { SceneDof } from "@vizmo/shared-schema";
 import { checkCollision } from "../../api/edits";
@@ -18,6 +18,7 @@ import { LatestThrottle } from "../../edit/throttle";
 import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
 import { GizmoModes } from "./Act";
+import { CollisionBadges } from "./CollisionBadges";
 import { DofFields } from "./DofFields";
 
 interface Check {
@@ -145,21 +146,7 @@ export function ConfigEditor({
           if (final) onCommit(next);
         }}
       />
-      {liveCollision && pairs !== null && (
-        <Group gap={4} data-testid="live-collision">
-          {pairs.length === 0 ? (
-            <Badge color="green" size="sm">
-              clear
-            </Badge>
-          ) : (
-            pairs.map(([a, b]) => (
-              <Badge key={`${a}-${b}`} color="red" size="sm">
-                {a} – {b}
-              </Badge>
-            ))
-          )}
-        </Group>
-      )}
+      {liveCollision && pairs !== null && <CollisionBadges pairs={pairs} testId="live-collision" />}
       {failed && (
         <Text size="xs" c="red">
           {failed}

@@ -278,7 +278,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
   return (
     <Stack gap="xs" data-testid="frame-editor">
       <Title order={6}>
-        Edit frame {frame} of {loaded.frames}
+        Edit frame {frame + 1} of {loaded.frames}
       </Title>
       <ConfigEditor
         viewer={viewer}
@@ -412,6 +412,8 @@ export function EditPanel(props: EditPanelProps) {
         liveCollision={props.liveCollision}
         onPathValidity={props.onPathValidity}
         paths={props.paths}
+        frame={props.frame}
+        playing={props.playing}
       />
     );
   } else if (selection.kind === "node" && scene.roadmapConfigs !== null) {

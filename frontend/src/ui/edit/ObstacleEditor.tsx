@@ -3,8 +3,10 @@
  * Euler angles in degrees), its color in the file, a copy of it, or deleting it. While the gizmo
  * drags it, the backend checks the robots against it where it is (live collision): along the
  * whole path when one is shown (the timeline's red marks follow), else where the robots stand.
+ * A moving obstacle shown with a path gets a path of its own instead (ObstacleMotion): the
+ * gizmo then moves it at the path's frame, and the numbers place it at rest.
  */
-import { ColorInput, Group, NumberInput, Stack, Text, Title } from "@mantine/core";
+import { ColorInput, Group, NumberInput, Stack, Switch, Text, Title } from "@mantine/core";
 import { useEffect, useMemo, useState } from "react";
 import type { MultiBody, Transform } from "@vizmo/shared-schema";
 import { checkCollision, checkPathWith, type Overlay } from "../../api/edits";
@@ -19,6 +21,7 @@ import {
   placeMultibody,
   recolorMultibody,
   removeMultibody,
+  setMoving,
 } from "../../edit/commands";
 import { byuText } from "../../edit/robotModel";
 import { scaledMesh, scaledName, type Factors } from "../../edit/scaleMesh";
@@ -29,6 +32,7 @@ import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
 import { Act, GizmoModes } from "./Act";
 import { relativeTo } from "./EnvironmentEditor";
+import { ObstacleMotion } from "./ObstacleMotion";
 import type { Editing } from "./useEditing";
 
 const DEGREES = 180 / Math.PI;
@@ -71,6 +75,8 @@ export function ObstacleEditor({
   liveCollision,
   onPathValidity,
   paths,
+  frame,
+  playing,
 }: {
   viewer: Viewer;
   scene: LoadedScene;
@@ -78,6 +84,9 @@ export function ObstacleEditor({
   /** The multibody's index in the environment. */
   index: number;
   liveCollision: boolean;
+  /** The path's frame shown, and whether it plays (a moving obstacle is moved at a frame). */
+  frame: number;
+  playing: boolean;
   /** The path checked against the obstacle where it is dragged (null: back to the saved one). */
   onPathValidity: (validity: PathValidity | null) => void;
   /** The workspace's files (scaled meshes get names none of them has). */
@@ -90,7 +99,17 @@ export function ObstacleEditor({
   const file = scene.files.env;
   const [mode, setMode] = useState<GizmoMode | "off">("translate");
   const [failed, setFailed] = useState<string | null>(null);
-  const sceneBodies = scene.document.multibodies[index]?.bodies ?? [];
+  const described = scene.document.multibodies[index];
+  const sceneBodies = described?.bodies ?? [];
+  const shownPath = scene.document.path;
+  /** Moved along a path of its own (ObstacleMotion has the gizmo). */
+  const withMotion =
+    multibody?.moving === true &&
+    described?.obstacle !== null &&
+    Boolean(scene.files.path) &&
+    shownPath !== null &&
+    !shownPath.link_poses;
+  const moved = shownPath?.obstacles.includes(described?.obstacle ?? -1) ?? false;
 
   const throttle = useMemo(() => {
     const document = scene.document;
@@ -126,6 +145,7 @@ export function ObstacleEditor({
   }, [viewer, throttle, liveCollision]);
 
   useEffect(() => {
+    if (withMotion) return;
     if (multibody === undefined || env === null || mode === "off") {
       viewer.detachGizmo();
       return;
@@ -140,7 +160,18 @@ export function ObstacleEditor({
       },
     });
     return () => viewer.detachGizmo();
-  }, [viewer, env, multibody, mode, index, file, liveCollision, throttle, sceneBodies.join(",")]);
+  }, [
+    viewer,
+    env,
+    multibody,
+    mode,
+    index,
+    file,
+    liveCollision,
+    throttle,
+    sceneBodies.join(","),
+    withMotion,
+  ]);
 
   if (env === null || multibody === undefined)
     return <Text size="xs">Loading the environment…</Text>;
@@ -161,6 +192,36 @@ export function ObstacleEditor({
     <Stack gap="xs" data-testid="obstacle-editor">
       <Title order={6}>Edit {nameOf(multibody, index)}</Title>
       <GizmoModes mode={mode} onMode={setMode} />
+      <Switch
+        size="xs"
+        label={moved ? "moving (its path moves it: clear that to make it static)" : "moving"}
+        checked={multibody.moving}
+        disabled={moved}
+        onChange={(e) => void editing.run(setMoving(env, file, index, e.currentTarget.checked))}
+      />
+      {withMotion && (
+        <ObstacleMotion
+          viewer={viewer}
+          scene={scene}
+          editing={editing}
+          index={index}
+          rest={transform}
+          frame={frame}
+          playing={playing}
+          mode={mode}
+          liveCollision={liveCollision}
+        />
+      )}
+      {withMotion && (
+        <Text size="xs" fw={600}>
+          At rest
+        </Text>
+      )}
+      {multibody.moving && !withMotion && (
+        <Text size="xs" c="dimmed">
+          Open a path to give it a path of its own, played with the robots&apos;.
+        </Text>
+      )}
       {(["position", "rotation"] as const).map((axis) => (
         <Group gap={4} key={axis} wrap="nowrap">
           <Text size="xs" w={56}>

@@ -308,6 +308,41 @@ def path_frame(
     )
 
 
+class ObstaclePath(BaseModel):
+    obstacle: int = Field(description="the moving obstacle's index among the obstacles")
+    frames: int = Field(description="frame count of the whole path")
+    configs: list[list[float]] = Field(
+        description="the obstacle's own frames; none when the path leaves it at rest"
+    )
+
+
+@router.get(
+    "/scene/obstacle-path",
+    summary="A moving obstacle's own frames in a path (?env=&path=&obstacle=), to edit them",
+)
+def obstacle_path(
+    access: ViewerDep,
+    services: ServicesDep,
+    opened: OpenedDep,
+    obstacle: Annotated[int, Query(ge=0)],
+) -> ObstaclePath:
+    _required(opened, "env", "path")
+    scene = _load(services, access.workspace.id, Opened(env=opened.env, path=opened.path))
+    motion = scene.path()
+    assert motion is not None
+    obstacles = scene.env.environment.obstacles
+    if obstacle >= len(obstacles) or not obstacles[obstacle].moving:
+        raise ApiError(
+            422, "invalid", f"{opened.env}: obstacle {obstacle} is not a moving obstacle"
+        )
+    configs = motion.obstacles.get(obstacle)
+    return ObstaclePath(
+        obstacle=obstacle,
+        frames=motion.frame_count,
+        configs=[] if configs is None else configs.tolist(),
+    )
+
+
 def _required(opened: Opened, *names: str) -> None:
     missing = [name for name in names if getattr(opened, name) is None]
     if missing:
