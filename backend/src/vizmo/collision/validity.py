@@ -62,6 +62,12 @@ class Validity:
     outside the boundary."""
 
 
+NO_PAIRS: list[Pair] = []
+"""The pairs of every valid configuration of a batch, one list shared by all (never to be
+appended to): a list each would be one more object per configuration for the garbage
+collector to walk, and its full collections then cost more than the check."""
+
+
 @dataclass(frozen=True)
 class BatchValidity:
     valid: BoolArray
@@ -76,7 +82,7 @@ def check(world: CollisionWorld, robots: Configs, obstacles: Configs | None = No
     """Validity of one configuration of each given robot (robot index -> (D,))."""
     result = check_batch(world, robots, obstacles)
     assert result.collisions is not None
-    return Validity(bool(result.valid[0]), result.collisions[0])
+    return Validity(bool(result.valid[0]), list(result.collisions[0]))
 
 
 def check_batch(
@@ -213,9 +219,11 @@ class _Chunk:
     def collisions(self, bad: Indices) -> list[list[Pair]]:
         """The named colliding pairs of every configuration of the chunk (empty when valid)."""
         active, static = self.active, self.world.static
-        out: list[list[Pair]] = [[] for _ in range(self.size)]
+        out: list[list[Pair]] = [NO_PAIRS] * self.size
         if len(bad) == 0:
             return out
+        for i in bad.tolist():
+            out[i] = []
         for r, name in enumerate(active.robot_names):
             for i in bad[self.outside[bad, r]]:
                 out[i].append((name, BOUNDARY))

@@ -75,12 +75,14 @@ def path_validity(
     result = check_batch(world, configs, obstacle_frames(path))
     assert result.collisions is not None
     rows_of = body_rows(environment)
-    colliding = [
-        sorted(
-            {row for pair in pairs for name in pair if name != BOUNDARY for row in rows_of[name]}
-        )
-        for pairs in result.collisions
-    ]
+    none: list[int] = []  # one list for every valid frame (see NO_PAIRS)
+    colliding = [none] * frames
+    for frame in np.flatnonzero(~result.valid).tolist():
+        pairs = result.collisions[frame]
+        named = {
+            row for pair in pairs for name in pair if name != BOUNDARY for row in rows_of[name]
+        }
+        colliding[frame] = sorted(named)
     valid = result.valid.tolist()
     return PathValidity(frames=frames, valid=valid, colliding=colliding, invalid=valid.count(False))
 
