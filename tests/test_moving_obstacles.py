@@ -19,6 +19,7 @@ from vizmo.demo.scenes import crossing, write_demo
 from vizmo.editing import EditError, apply_edit
 from vizmo.editing.edits import PutMotion, RemoveFrames
 from vizmo.errors import FormatError
+from vizmo.formats import ompl_path
 from vizmo.formats import path as path_format
 from vizmo.model import BaseMotion, Environment, Path
 from vizmo.scene import path_poses, path_validity, scene_document
@@ -180,3 +181,10 @@ def test_vizmo_check_and_info_see_the_door(tmp_path: FilePath) -> None:
     refused = _vizmo("check", folder / "crossing.env", "--path", misfit)
     assert refused.returncode == 2
     assert "misfit.path:" in refused.stderr and "not a moving obstacle" in refused.stderr
+
+
+def test_an_ompl_app_path_cannot_hold_an_obstacles_motion() -> None:
+    moving = Path(configs={0: np.zeros((2, 3))}, obstacles={DOOR: np.zeros((2, 2))})
+    with pytest.raises(ValueError, match="holds no obstacle's motion"):
+        ompl_path.dumps(moving)
+    assert ompl_path.dumps(moving.model_copy(update={"obstacles": {}}))

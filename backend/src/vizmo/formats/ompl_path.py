@@ -67,6 +67,8 @@ def dumps(path: Path) -> str:
     """Robot 0's configurations as states: 6 DOFs as SE(3), 3 as SE(2)."""
     if set(path.configs) != {0}:
         raise ValueError("an OMPL.app path holds one robot's states (robot 0)")
+    if path.obstacles:
+        raise ValueError("an OMPL.app path holds no obstacle's motion: the path moves obstacles")
     configs = path.configs[0]
     if configs.shape[1] == 6:
         q = euler_to_quaternion(configs[:, 3:])

@@ -8,7 +8,7 @@
 import { Stack, Text } from "@mantine/core";
 import { useEffect, useMemo, useRef, useState } from "react";
 import type { SceneDof } from "@vizmo/shared-schema";
-import { checkCollision } from "../../api/edits";
+import { checkCollision, type ConfigRows } from "../../api/edits";
 import { errorText } from "../../api/http";
 import { robotPoses, type BodyPoses } from "../../api/poses";
 import type { LoadedScene } from "../../api/workspace";
@@ -35,6 +35,7 @@ export function ConfigEditor({
   onCommit,
   disabled = false,
   focused = [],
+  obstacles = {},
 }: {
   viewer: Viewer;
   scene: LoadedScene;
@@ -45,6 +46,8 @@ export function ConfigEditor({
   disabled?: boolean;
   /** DOFs to point out, by name (the joint of a picked link). */
   focused?: readonly string[];
+  /** Where moving obstacles stand for the check (a path frame's), else at rest. */
+  obstacles?: ConfigRows;
 }) {
   const document = scene.document;
   const multibody = robotMultibody(document, robot);
@@ -63,10 +66,13 @@ export function ConfigEditor({
         const [poses, checked] = await Promise.all([
           robotPoses(scene.workspace, scene.files.env, document, robot, [config]),
           liveCollision
-            ? checkCollision(scene.workspace, scene.files.env, {
-                ...others,
-                [String(robot)]: [config],
-              })
+            ? checkCollision(
+                scene.workspace,
+                scene.files.env,
+                { ...others, [String(robot)]: [config] },
+                {},
+                obstacles,
+              )
             : Promise.resolve(null),
         ]);
         return { poses, pairs: checked === null ? null : (checked.collisions?.[0] ?? []) };
@@ -86,7 +92,7 @@ export function ConfigEditor({
       },
       (e) => setFailed(errorText(e)),
     );
-  }, [viewer, scene, document, robot, liveCollision]);
+  }, [viewer, scene, document, robot, liveCollision, JSON.stringify(obstacles)]);
 
   // Draw (and check) the configuration shown; back to the scene's poses when done.
   useEffect(() => {

@@ -270,6 +270,13 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
       </Text>
     );
   if (loaded === null || loaded.frame !== frame) return null;
+  if (frame >= loaded.robot_frames)
+    return (
+      <Text size="xs">
+        The robots&apos; frames end at frame {loaded.robot_frames}; after it only the moving
+        obstacles&apos; own paths go on.
+      </Text>
+    );
   const robots = Object.keys(loaded.configs);
   const robot = Number(robots[0]);
   const rows = (config: number[]): Rows =>
@@ -278,7 +285,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
   return (
     <Stack gap="xs" data-testid="frame-editor">
       <Title order={6}>
-        Edit frame {frame + 1} of {loaded.frames}
+        Edit frame {frame + 1} of {loaded.robot_frames}
       </Title>
       <ConfigEditor
         viewer={viewer}
@@ -286,6 +293,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
         robot={robot}
         value={here}
         liveCollision={liveCollision}
+        obstacles={Object.fromEntries(Object.entries(loaded.obstacles).map(([k, c]) => [k, [c]]))}
         onCommit={(config) => void editing.run(putFrames(file, frame, rows(config), false))}
       />
       <Group gap="xs">
@@ -294,7 +302,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
         </Act>
         <Act
           danger
-          disabled={loaded.frames <= 1}
+          disabled={loaded.robot_frames <= 1}
           onClick={() => void editing.run(removeFrames(file, frame, 1))}
         >
           Delete the frame
