@@ -73,6 +73,7 @@ def test_obstacle_angles_are_units_of_pi_in_the_file() -> None:
         ("#VIZMO_OBSTACLE 2 3\n0 0", 5, "obstacle frame count out of range"),
         ("#VIZMO_OBSTACLE 2 1\n0 0 0", 6, "wrong number of obstacle 2 DOF values"),
         ("#VIZMO_OBSTACLE 2\n0 0", 5, "bad obstacle path header"),
+        ("#VIZMO_OBSTACLE 2 -1\n0 0", 5, "bad obstacle path header"),
         ("#VIZMO_OBSTACLE 2 1\n0 x", 6, "bad number"),
         ("#VIZMO_OBSTACLE 2 1\n0 0\n#VIZMO_OBSTACLE 2 1\n0 0", 7, "a second path"),
     ],
@@ -83,6 +84,22 @@ def test_bad_obstacle_sections_name_their_line(section: str, line: int, message:
         path_format.loads(text, "door.path", crossing().environment)
     assert caught.value.file == "door.path" and caught.value.line == line
     assert message in str(caught.value)
+
+
+def test_an_obstacle_moving_without_dofs_has_no_path() -> None:
+    environment = crossing().environment
+    multibodies = list(environment.multibodies)
+    door = multibodies[DOOR_ROW]
+    body = door.bodies[0].model_copy(update={"base_type": None, "base_motion": None})
+    multibodies[DOOR_ROW] = door.model_copy(update={"bodies": [body]})
+    still = environment.model_copy(update={"multibodies": multibodies})
+    text = "VIZMO_PATH_FILE   Path Version 2012\n1\n1\n0 0 0\n#VIZMO_OBSTACLE 2 1\n0 0\n"
+    with pytest.raises(FormatError, match="the obstacle has no DOFs"):
+        path_format.loads(text, "door.path", still)
+    with pytest.raises(ValueError, match="which has no DOFs to move"):
+        path_poses(still, Path(obstacles={DOOR: np.zeros((1, 0))}))
+    with pytest.raises(EditError, match="needs its DOF values"):
+        apply_edit(Path(), PutMotion(obstacle=DOOR, configs=[[]]))
 
 
 def test_the_frames_buffer_moves_the_door_and_holds_its_last_frame() -> None:

@@ -2920,7 +2920,7 @@ export interface components {
             link_poses: boolean;
             /**
              * Node Ids
-             * @description Roadmap node id of each frame (-1 between nodes), if the path names them.
+             * @description Roadmap node id of each of the robots' frames (-1 between nodes), if the path names them.
              */
             node_ids: number[] | null;
             /**

@@ -63,8 +63,9 @@ def path_summary(path: Path) -> dict[str, Any]:
     return {
         "variant": path.variant.value,
         "robots": len(path.configs),
+        "configurations": path.model_copy(update={"obstacles": {}}).frame_count,
         "moving_obstacles": len(path.obstacles),
-        "configurations": path.frame_count,
+        "frames": path.frame_count,
     }
 
 

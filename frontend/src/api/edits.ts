@@ -39,6 +39,11 @@ export type Overlay = Record<string, MultiBody>;
 /** Robot (or moving obstacle) index -> its configuration rows. */
 export type ConfigRows = Record<string, number[][]>;
 
+/** One configuration each (a path frame's) as rows of one. */
+export function asRows(configs: Record<string, number[]>): ConfigRows {
+  return Object.fromEntries(Object.entries(configs).map(([k, c]) => [k, [c]]));
+}
+
 export const checkCollision = (
   id: string,
   env: string,

@@ -1,6 +1,12 @@
 import { describe, expect, it } from "vitest";
 import type { SceneDocument } from "@vizmo/shared-schema";
-import { bodiesNamed, multibodyOfBody, robotMultibody, standingConfigs } from "./sceneBodies";
+import {
+  bodiesNamed,
+  deletionShiftsPath,
+  multibodyOfBody,
+  robotMultibody,
+  standingConfigs,
+} from "./sceneBodies";
 
 const body = (name: string, multibody: number) => ({
   name,
@@ -36,5 +42,25 @@ describe("scene bodies", () => {
     expect(robotMultibody(doc, 0)?.index).toBe(0);
     expect(multibodyOfBody(doc, 3)?.index).toBe(2);
     expect(standingConfigs(doc)).toEqual({ "0": [[1, 2]] });
+  });
+});
+
+describe("deletionShiftsPath", () => {
+  const document = (obstacles: number[] | null) =>
+    ({
+      multibodies: [
+        { index: 0, robot: 0, obstacle: null },
+        { index: 1, robot: null, obstacle: 0 },
+        { index: 2, robot: null, obstacle: 1 },
+      ],
+      path: obstacles === null ? null : { obstacles },
+    }) as unknown as SceneDocument;
+
+  it("is true for an obstacle the path moves and for those before it", () => {
+    expect(deletionShiftsPath(document([1]), 1)).toBe(true);
+    expect(deletionShiftsPath(document([1]), 2)).toBe(true);
+    expect(deletionShiftsPath(document([0]), 2)).toBe(false);
+    expect(deletionShiftsPath(document([1]), 0)).toBe(false); // a robot
+    expect(deletionShiftsPath(document(null), 1)).toBe(false);
   });
 });

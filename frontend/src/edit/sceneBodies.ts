@@ -29,3 +29,11 @@ export function standingConfigs(document: SceneDocument): Record<string, number[
     if (m.robot !== null && m.configuration) out[String(m.robot)] = [m.configuration];
   return out;
 }
+
+/** Whether deleting multibody `index` would break the path shown: a path names the obstacles
+ * it moves by their order, so it moves this obstacle or one after it. */
+export function deletionShiftsPath(document: SceneDocument, index: number): boolean {
+  const obstacle = document.multibodies[index]?.obstacle;
+  if (obstacle === null || obstacle === undefined) return false;
+  return document.path?.obstacles.some((k) => k >= obstacle) ?? false;
+}

@@ -50,6 +50,13 @@ export function baseColumns(
   };
 }
 
+/** The gizmo axes a base can move along: all three in 3D, a planar base's own in 2D. */
+export function gizmoAxes(dofs: readonly SceneDof[]): { x: boolean; y: boolean; z: boolean } {
+  const c = baseColumns(dofs);
+  const planar = c.z < 0;
+  return { x: c.x >= 0 || !planar, y: c.y >= 0 || !planar, z: !planar };
+}
+
 /** Can a gizmo move this robot's base (has it a position DOF)? */
 export function hasFreeBase(dofs: readonly SceneDof[]): boolean {
   const c = baseColumns(dofs);

@@ -54,8 +54,9 @@ class DemoWorkspace:
 class _Spec:
     demo: Demo
     description: str
-    milestones: int
-    """The roadmap size PRM grows to after solving (0: what the first solution needs)."""
+    milestones: int = 0
+    """The roadmap size PRM grows to after solving (0: what the first solution needs; a
+    demo that comes with its path is not planned)."""
 
 
 def _through_mouth(demo: Demo) -> Demo:
@@ -91,9 +92,23 @@ def _specs() -> list[_Spec]:
             crossing(),
             "A square robot crossing a corridor while a door (a moving obstacle with its own "
             "path) slides across it: play the path and the frames where they meet turn red.",
-            milestones=0,
         ),
     ]
+
+
+def _planned(spec: _Spec, env_name: str) -> dict[str, bytes]:
+    """The ``.map`` and ``.path`` of the seeded PRM run on the demo's query, if it solves it."""
+    demo = spec.demo
+    environment = demo.environment
+    request = PlanRequest(planner="PRM", time_limit=TIME_LIMIT, seed=SEED)
+    result = plan_request(environment, demo.queries, request, milestones=spec.milestones)
+    if not result.exact or result.path is None:
+        return {}
+    graph = result.roadmap.model_copy(update={"env_file": env_name})
+    return {
+        f"{demo.name}.map": roadmap.dumps(graph, environment).encode(),
+        f"{demo.name}.path": path.dumps(result.path, environment).encode(),
+    }
 
 
 def _workspace(spec: _Spec) -> DemoWorkspace:
@@ -105,17 +120,11 @@ def _workspace(spec: _Spec) -> DemoWorkspace:
     files[query_name] = query.dumps(demo.queries, environment).encode()
     opens = {"env": env_name, "query": query_name}
     if demo.path is not None:
-        files[f"{demo.name}.path"] = path.dumps(demo.path, environment).encode()
-        opens["path"] = f"{demo.name}.path"
-        return DemoWorkspace(demo.name, spec.description, files, opens)
-    request = PlanRequest(planner="PRM", time_limit=TIME_LIMIT, seed=SEED)
-    result = plan_request(environment, demo.queries, request, milestones=spec.milestones)
-    if result.exact and result.path is not None:
-        map_name, path_name = f"{demo.name}.map", f"{demo.name}.path"
-        graph = result.roadmap.model_copy(update={"env_file": env_name})
-        files[map_name] = roadmap.dumps(graph, environment).encode()
-        files[path_name] = path.dumps(result.path, environment).encode()
-        opens |= {"map": map_name, "path": path_name}
+        outputs = {f"{demo.name}.path": path.dumps(demo.path, environment).encode()}
+    else:
+        outputs = _planned(spec, env_name)
+    files |= outputs
+    opens |= {name.rsplit(".", 1)[1]: name for name in outputs}
     return DemoWorkspace(demo.name, spec.description, files, opens)
 
 

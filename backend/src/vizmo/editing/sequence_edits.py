@@ -108,6 +108,8 @@ def _put_motion(path: Path, edit: PutMotion) -> tuple[Path, Edit, Edit]:
     obstacles = dict(path.obstacles)
     if edit.configs:
         width = len(edit.configs[0])
+        if width == 0:
+            raise EditError(f"obstacle {edit.obstacle}: a configuration needs its DOF values")
         obstacles[edit.obstacle] = configuration_rows(
             edit.configs, width, f"obstacle {edit.obstacle}"
         )

@@ -112,7 +112,7 @@ def _obstacle_paths(
         if line[0].text != OBSTACLE:
             continue
         what = f"'{OBSTACLE} obstacle frames'"
-        if len(line) != 3 or not all(is_integer(t.text) and len(t.text) < 10 for t in line[1:]):
+        if len(line) != 3 or not all(t.text.isdigit() and len(t.text) < 10 for t in line[1:]):
             raise token_error(line[min(len(line) - 1, 1)], "bad obstacle path header", what, file)
         obstacle, count = int(line[1].text), int(line[2].text)
         if obstacle in out:
@@ -127,7 +127,10 @@ def _obstacle_paths(
             raise token_error(line[1], str(error), "a moving obstacle's index", file) from None
         body = lines[at : at + count]
         at += count
-        width = units.dofs(0) or (len(body[0]) if body else 0)
+        known = units.dofs(0)
+        if known == 0:
+            raise token_error(line[1], "the obstacle has no DOFs", "a moving obstacle's", file)
+        width = known if known is not None else len(body[0]) if body else 0
         rows = number_rows(body, width, f"obstacle {obstacle} DOF values", file)
         out[obstacle] = units.to_model(rows.reshape(count, width), 0, indexed=True)
     return out

@@ -133,7 +133,8 @@ class ScenePath(BaseModel):
     )
     frames: int = Field(description="Frame count (T of the path frames buffer).")
     node_ids: list[int] | None = Field(
-        description="Roadmap node id of each frame (-1 between nodes), if the path names them."
+        description="Roadmap node id of each of the robots' frames (-1 between nodes), if the "
+        "path names them."
     )
     link_poses: bool = Field(description="The frames are legacy per-link poses.")
 
@@ -319,8 +320,6 @@ def scene_document(
     its first frame."""
     if roadmap is not None:
         robot_multibody(environment, roadmap.robot)
-    for moved in sorted(path.configs if path else []):
-        robot_multibody(environment, moved)
     if path is not None:
         check_path_robots(environment, path)
     configurations = current_configurations(

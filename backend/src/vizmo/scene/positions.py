@@ -102,6 +102,8 @@ def check_path_robots(environment: Environment, path: Path) -> None:
         if not 0 <= k < len(obstacles) or not obstacles[k].moving:
             raise ValueError(f"the path moves obstacle {k}, which is not a moving obstacle")
         size = dof_layout(obstacles[k], environment.boundary).size
+        if size == 0:
+            raise ValueError(f"the path moves obstacle {k}, which has no DOFs to move")
         if configs.shape[1] != size:
             raise ValueError(
                 f"the path gives obstacle {k} {configs.shape[1]} values a frame, it has {size} DOFs"

@@ -75,7 +75,9 @@ def path_validity(
     result = check_batch(world, configs, obstacle_frames(path))
     assert result.collisions is not None
     rows_of = body_rows(environment)
-    none: list[int] = []  # one list for every valid frame (see NO_PAIRS)
+    # One list for every valid frame: per-frame lists here cost the garbage collector more
+    # than the rest of the check (see NO_PAIRS); the model copies them anyway.
+    none: list[int] = []
     colliding = [none] * frames
     for frame in np.flatnonzero(~result.valid).tolist():
         pairs = result.collisions[frame]

@@ -12,7 +12,7 @@ import { checkCollision, type ConfigRows } from "../../api/edits";
 import { errorText } from "../../api/http";
 import { robotPoses, type BodyPoses } from "../../api/poses";
 import type { LoadedScene } from "../../api/workspace";
-import { baseColumns, baseMatrix, hasFreeBase, movedBase } from "../../edit/transforms";
+import { baseMatrix, gizmoAxes, hasFreeBase, movedBase } from "../../edit/transforms";
 import { bodiesNamed, robotMultibody, standingConfigs } from "../../edit/sceneBodies";
 import { LatestThrottle } from "../../edit/throttle";
 import type { GizmoMode } from "../../scene/gizmo";
@@ -118,12 +118,10 @@ export function ConfigEditor({
       viewer.detachGizmo();
       return;
     }
-    const c = baseColumns(dofs);
-    const planar = c.z < 0;
     // The configuration a drag started from (taken at its first move).
     let from: number[] | null = null;
     viewer.attachGizmo(bodies, mode, {
-      axes: { x: c.x >= 0 || !planar, y: c.y >= 0 || !planar, z: !planar },
+      axes: gizmoAxes(dofs),
       anchor: baseMatrix(dofs, start.current),
       change: (delta) => {
         from ??= start.current;

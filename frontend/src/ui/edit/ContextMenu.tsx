@@ -10,6 +10,7 @@ import {
   removeMultibody,
   removeNodes,
 } from "../../edit/commands";
+import { deletionShiftsPath } from "../../edit/sceneBodies";
 import type { Pick, Viewer } from "../../scene/viewer";
 import type { TreeSelection } from "../viewState";
 import type { Editing } from "./useEditing";
@@ -100,11 +101,12 @@ export function ContextMenu({
               duplicateMultibody(env, scene.files.env, multibody.index, [step, 0, 0]),
             ),
         });
-        items.push({
-          label: "Delete",
-          danger: true,
-          run: () => void editing.run(removeMultibody(env, scene.files.env, multibody.index)),
-        });
+        if (!deletionShiftsPath(scene.document, multibody.index))
+          items.push({
+            label: "Delete",
+            danger: true,
+            run: () => void editing.run(removeMultibody(env, scene.files.env, multibody.index)),
+          });
       }
     }
   }

@@ -6,7 +6,7 @@
  */
 import { Divider, Group, SegmentedControl, Select, Stack, Text, Title } from "@mantine/core";
 import { useEffect, useState } from "react";
-import { getPathFrame, type PathFrame } from "../../api/edits";
+import { asRows, getPathFrame, type PathFrame } from "../../api/edits";
 import { errorText } from "../../api/http";
 import type { LoadedScene, PathValidity } from "../../api/workspace";
 import {
@@ -293,7 +293,7 @@ function PathFrameEditor({ props }: { props: EditPanelProps }) {
         robot={robot}
         value={here}
         liveCollision={liveCollision}
-        obstacles={Object.fromEntries(Object.entries(loaded.obstacles).map(([k, c]) => [k, [c]]))}
+        obstacles={asRows(loaded.obstacles)}
         onCommit={(config) => void editing.run(putFrames(file, frame, rows(config), false))}
       />
       <Group gap="xs">

@@ -25,7 +25,7 @@ import {
 } from "../../edit/commands";
 import { byuText } from "../../edit/robotModel";
 import { scaledMesh, scaledName, type Factors } from "../../edit/scaleMesh";
-import { bodiesNamed, standingConfigs } from "../../edit/sceneBodies";
+import { bodiesNamed, deletionShiftsPath, standingConfigs } from "../../edit/sceneBodies";
 import { LatestThrottle } from "../../edit/throttle";
 import { hexToRgb, rgbToHex } from "../../scene/colors";
 import type { GizmoMode } from "../../scene/gizmo";
@@ -105,11 +105,12 @@ export function ObstacleEditor({
   /** Moved along a path of its own (ObstacleMotion has the gizmo). */
   const withMotion =
     multibody?.moving === true &&
-    described?.obstacle !== null &&
+    described?.obstacle != null &&
     Boolean(scene.files.path) &&
     shownPath !== null &&
     !shownPath.link_poses;
   const moved = shownPath?.obstacles.includes(described?.obstacle ?? -1) ?? false;
+  const shifts = deletionShiftsPath(scene.document, index);
 
   const throttle = useMemo(() => {
     const document = scene.document;
@@ -314,10 +315,19 @@ export function ObstacleEditor({
         <Act onClick={() => void editing.run(duplicateMultibody(env, file, index, [step, 0, 0]))}>
           Duplicate
         </Act>
-        <Act danger onClick={() => void editing.run(removeMultibody(env, file, index))}>
+        <Act
+          danger
+          disabled={shifts}
+          onClick={() => void editing.run(removeMultibody(env, file, index))}
+        >
           Delete
         </Act>
       </Group>
+      {shifts && (
+        <Text size="xs" c="dimmed">
+          The path moves obstacles by their order: clear their paths to delete this one.
+        </Text>
+      )}
       {failed && (
         <Text size="xs" c="red">
           {failed}

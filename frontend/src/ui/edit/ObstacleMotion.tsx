@@ -8,14 +8,20 @@
 import { Group, Stack, Text } from "@mantine/core";
 import { useEffect, useMemo, useRef, useState } from "react";
 import type { Transform } from "@vizmo/shared-schema";
-import { checkCollision, getObstaclePath, getPathFrame, type ConfigRows } from "../../api/edits";
+import {
+  asRows,
+  checkCollision,
+  getObstaclePath,
+  getPathFrame,
+  type ConfigRows,
+} from "../../api/edits";
 import { errorText } from "../../api/http";
 import type { LoadedScene } from "../../api/workspace";
 import { putMotion } from "../../edit/commands";
 import { keyedMotion, motionKeys, poseAt, unkeyedMotion } from "../../edit/motion";
 import { bodiesNamed, standingConfigs } from "../../edit/sceneBodies";
 import { LatestThrottle } from "../../edit/throttle";
-import { baseColumns, baseConfiguration, movedBase } from "../../edit/transforms";
+import { baseConfiguration, gizmoAxes, movedBase } from "../../edit/transforms";
 import type { GizmoMode } from "../../scene/gizmo";
 import type { Viewer } from "../../scene/viewer";
 import { Act } from "./Act";
@@ -64,6 +70,7 @@ export function ObstacleMotion({
 
   // The scene is new after every edit: its motion and what stands at this frame read again.
   useEffect(() => {
+    setTrack(null); // until read: a key now would build on the motion before the edit
     const abort = new AbortController();
     getObstaclePath(scene.workspace, scene.files, obstacle, abort.signal).then(
       (found) => !abort.signal.aborted && setTrack(found.configs),
@@ -77,11 +84,9 @@ export function ObstacleMotion({
     getPathFrame(scene.workspace, scene.files, frame, abort.signal).then(
       (found) => {
         if (abort.signal.aborted) return;
-        const rows = (configs: Record<string, number[]>): ConfigRows =>
-          Object.fromEntries(Object.entries(configs).map(([k, c]) => [k, [c]]));
         setAtFrame({
-          robots: { ...standingConfigs(document), ...rows(found.configs) },
-          obstacles: rows(found.obstacles),
+          robots: { ...standingConfigs(document), ...asRows(found.configs) },
+          obstacles: asRows(found.obstacles),
         });
       },
       (e: unknown) => !abort.signal.aborted && setFailed(errorText(e)),
@@ -142,10 +147,8 @@ export function ObstacleMotion({
       viewer.detachGizmo();
       return;
     }
-    const c = baseColumns(dofs);
-    const planar = c.z < 0;
     viewer.attachGizmo(bodies, mode, {
-      axes: { x: c.x >= 0 || !planar, y: c.y >= 0 || !planar, z: !planar },
+      axes: gizmoAxes(dofs),
       change: (delta) => {
         if (liveCollision) throttle.ask(movedBase(dofs, pose, delta));
       },

@@ -255,6 +255,15 @@ def get_environment(access: ViewerDep, services: ServicesDep, opened: OpenedDep)
     return _load(services, access.workspace.id, Opened(env=opened.env)).env.environment
 
 
+def _scene_path(services: Services, workspace_id: str, opened: Opened) -> tuple[_Scene, RobotPath]:
+    """The environment and the path a path route names (``?env=&path=``, both required)."""
+    _required(opened, "env", "path")
+    scene = _load(services, workspace_id, Opened(env=opened.env, path=opened.path))
+    path = scene.path()
+    assert path is not None
+    return scene, path
+
+
 class PathFrame(BaseModel):
     frame: int
     frames: int = Field(description="frame count of the path")
@@ -281,10 +290,7 @@ def path_frame(
     opened: OpenedDep,
     frame: Annotated[int, Query(ge=0)],
 ) -> PathFrame:
-    _required(opened, "env", "path")
-    scene = _load(services, access.workspace.id, Opened(env=opened.env, path=opened.path))
-    robot_path = scene.path()
-    assert robot_path is not None
+    scene, robot_path = _scene_path(services, access.workspace.id, opened)
     if robot_path.link_poses is not None:
         raise ApiError(422, "invalid", f"{opened.path} holds per-link poses, not configurations")
     if frame >= robot_path.frame_count:
@@ -326,10 +332,7 @@ def obstacle_path(
     opened: OpenedDep,
     obstacle: Annotated[int, Query(ge=0)],
 ) -> ObstaclePath:
-    _required(opened, "env", "path")
-    scene = _load(services, access.workspace.id, Opened(env=opened.env, path=opened.path))
-    motion = scene.path()
-    assert motion is not None
+    scene, motion = _scene_path(services, access.workspace.id, opened)
     obstacles = scene.env.environment.obstacles
     if obstacle >= len(obstacles) or not obstacles[obstacle].moving:
         raise ApiError(
