@@ -33,6 +33,7 @@ from tests.api_support import (
     upload,
     zip_of,
 )
+from vizmo.api.seeding import seed_campus
 from vizmo.store.tables import Role
 
 database_url = api_support.database_url
@@ -50,6 +51,9 @@ FILE = "folder/doc.txt"
 MISSING = "0123456789abcdef"
 """A workspace id that does not exist."""
 ENV = "scene/narrow.env"
+CAMPUS = "Demo campus"
+"""The demo campus (private: its routes need a login)."""
+ROUTE = {"campus": CAMPUS, "start": "library", "goal": "stadium", "modes": ["walk"]}
 SCENE = {
     "env": ENV,
     "map": "scene/narrow.map",
@@ -107,6 +111,7 @@ class World:
         assert spare.status_code == 201, spare.text
         self.admin_token_id: int = spare.json()["id"]
         self.shared = self.workspace(scene=True)
+        assert seed_campus(api.app.state.services)
 
     def client(self, caller: str) -> TestClient:
         """A new client (a fresh cookie jar) for the caller."""
@@ -214,6 +219,41 @@ ACCOUNT_ROUTES = [
     ),
     Route("POST", f"{API}/workspaces/import", USER, 201, _import),
     Route("GET", f"{API}/planners", USER, 200, lambda c, t: c.get(f"{API}/planners")),
+    Route(
+        "GET",
+        f"{API}/navigator/campuses",
+        PUBLIC,
+        200,
+        lambda c, t: c.get(f"{API}/navigator/campuses"),
+    ),
+    Route(
+        "GET",
+        f"{API}/navigator/campuses/{{name}}",
+        USER,
+        200,
+        lambda c, t: c.get(f"{API}/navigator/campuses/{CAMPUS}"),
+    ),
+    Route(
+        "GET",
+        f"{API}/navigator/campuses/{{name}}/places",
+        USER,
+        200,
+        lambda c, t: c.get(f"{API}/navigator/campuses/{CAMPUS}/places", params={"q": "lib"}),
+    ),
+    Route(
+        "PUT",
+        f"{API}/navigator/campuses/{{name}}/public",
+        ADMIN_ONLY,
+        200,
+        lambda c, t: c.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": False}),
+    ),
+    Route(
+        "POST",
+        f"{API}/navigator/routes",
+        USER,
+        200,
+        lambda c, t: c.post(f"{API}/navigator/routes", json=ROUTE),
+    ),
 ]
 
 

@@ -124,6 +124,91 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/navigator/campuses": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The campuses: those public, and all of them to a caller who logged in */
+        get: operations["list_campuses_api_v1_navigator_campuses_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/navigator/campuses/{name}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A campus whole: its junctions, ways and places */
+        get: operations["get_campus_api_v1_navigator_campuses__name__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/navigator/campuses/{name}/places": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Places by name or alias (?q=) */
+        get: operations["find_places_api_v1_navigator_campuses__name__places_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/navigator/campuses/{name}/public": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /** Serve a campus without a login, or stop (admin) */
+        put: operations["set_public_api_v1_navigator_campuses__name__public_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/navigator/routes": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Routes from one place to another, with directions */
+        post: operations["routes_api_v1_navigator_routes_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/planners": {
         parameters: {
             query?: never;
@@ -1163,6 +1248,31 @@ export interface components {
              */
             shape: string[];
         };
+        /** Campus */
+        Campus: {
+            /** Junctions */
+            junctions: components["schemas"]["Junction"][];
+            /** Name */
+            name: string;
+            /** Places */
+            places: components["schemas"]["Place"][];
+            /** Ways */
+            ways: components["schemas"]["Way"][];
+        };
+        /** CampusSummary */
+        CampusSummary: {
+            /** Name */
+            name: string;
+            /** Places */
+            places: number;
+            /**
+             * Public
+             * @description served without a login
+             */
+            public: boolean;
+            /** Ways */
+            ways: number;
+        };
         /** Catalog */
         Catalog: {
             /** Planners */
@@ -1650,6 +1760,20 @@ export interface components {
             /** Users */
             users: components["schemas"]["PresentUser"][];
         };
+        /** InstructionOut */
+        InstructionOut: {
+            /** Distance */
+            distance: number;
+            kind: components["schemas"]["Kind"];
+            mode: components["schemas"]["Mode"] | null;
+            /** Point */
+            point: [
+                number,
+                number
+            ];
+            /** Text */
+            text: string;
+        };
         /**
          * JobCreate
          * @description Start a planner job on workspace files.
@@ -1891,6 +2015,30 @@ export interface components {
          * @enum {string}
          */
         JointKind: "revolute" | "prismatic" | "spherical" | "nonactuated";
+        /** Junction */
+        Junction: {
+            /** Id */
+            id: number;
+            /**
+             * Name
+             * @description what directions call it (a stop's name)
+             */
+            name?: string | null;
+            /**
+             * Transfers
+             * @description vehicles one may get on or off here (parking: car, rack: bike, stop: bus)
+             */
+            transfers?: components["schemas"]["Mode"][];
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /**
+         * Kind
+         * @enum {string}
+         */
+        Kind: "depart" | "continue" | "turn" | "stairs" | "board" | "ride" | "alight" | "arrive";
         /** KinematicsResponse */
         KinematicsResponse: {
             /**
@@ -1903,6 +2051,28 @@ export interface components {
              * @description per configuration, per body: 16 numbers, column-major (three.js order)
              */
             matrices: number[][][];
+        };
+        /** LegOut */
+        LegOut: {
+            /**
+             * Distance
+             * @description metres
+             */
+            distance: number;
+            /**
+             * Duration
+             * @description seconds
+             */
+            duration: number;
+            mode: components["schemas"]["Mode"];
+            /**
+             * Points
+             * @description the leg's polyline, metres in the campus frame
+             */
+            points: [
+                number,
+                number
+            ][];
         };
         /** LoginRequest */
         LoginRequest: {
@@ -1957,6 +2127,11 @@ export interface components {
             /** Vertices */
             vertices: unknown;
         };
+        /**
+         * Mode
+         * @enum {string}
+         */
+        Mode: "walk" | "wheelchair" | "bike" | "car" | "bus";
         /**
          * MultiBody
          * @description A robot (active) or an obstacle: a tree of bodies joined by joints.
@@ -2133,6 +2308,43 @@ export interface components {
              */
             type: "ping";
         };
+        /** Place */
+        Place: {
+            /** Aliases */
+            aliases?: string[];
+            /**
+             * Footprint
+             * @description its outline, counter-clockwise (none for a point)
+             */
+            footprint?: [
+                number,
+                number
+            ][];
+            /**
+             * Height
+             * @description a building's height, metres
+             * @default 0
+             */
+            height: number;
+            /**
+             * Id
+             * @description a short stable key, e.g. 'library'
+             */
+            id: string;
+            /**
+             * Junction
+             * @description where it is entered on foot
+             */
+            junction: number;
+            kind: components["schemas"]["PlaceKind"];
+            /** Name */
+            name: string;
+        };
+        /**
+         * PlaceKind
+         * @enum {string}
+         */
+        PlaceKind: "building" | "parking" | "bus_stop" | "landmark";
         /** PlanRequest */
         PlanRequest: {
             /**
@@ -2261,6 +2473,11 @@ export interface components {
             type: "pong";
         };
         /**
+         * Preference
+         * @enum {string}
+         */
+        Preference: "shortest" | "fastest";
+        /**
          * PresenceChanged
          * @description Payload of a ``presence`` event: who is in the workspace now.
          */
@@ -2279,6 +2496,11 @@ export interface components {
             user_id: number;
             /** Username */
             username: string;
+        };
+        /** PublicRequest */
+        PublicRequest: {
+            /** Public */
+            public: boolean;
         };
         /**
          * PutEdges
@@ -2585,6 +2807,71 @@ export interface components {
          * @enum {string}
          */
         Role: "owner" | "editor" | "viewer";
+        /** RouteOut */
+        RouteOut: {
+            /** Directions */
+            directions: components["schemas"]["InstructionOut"][];
+            /**
+             * Distance
+             * @description metres
+             */
+            distance: number;
+            /**
+             * Duration
+             * @description seconds, changes of mode included
+             */
+            duration: number;
+            /** Legs */
+            legs: components["schemas"]["LegOut"][];
+            /** Modes */
+            modes: components["schemas"]["Mode"][];
+            /**
+             * Summary
+             * @description e.g. 'Walk and bus: 440 m, 4 min 47 s'
+             */
+            summary: string;
+        };
+        /** RoutesRequest */
+        RoutesRequest: {
+            /**
+             * Alternatives
+             * @default 1
+             */
+            alternatives: number;
+            /** Campus */
+            campus: string;
+            /**
+             * Goal
+             * @description a place id
+             */
+            goal: string;
+            /**
+             * Modes
+             * @description what may be used; going on foot gets one to and from vehicles
+             */
+            modes: components["schemas"]["Mode"][];
+            /** @default fastest */
+            preference: components["schemas"]["Preference"];
+            /**
+             * Start
+             * @description a place id
+             */
+            start: string;
+            /**
+             * Wheelchair
+             * @description on foot by wheelchair: no stairs
+             * @default false
+             */
+            wheelchair: boolean;
+        };
+        /** RoutesResponse */
+        RoutesResponse: {
+            /**
+             * Routes
+             * @description the best first; none when the modes cannot get there
+             */
+            routes: components["schemas"]["RouteOut"][];
+        };
         /** SamplerOut */
         SamplerOut: {
             /** Description */
@@ -3211,6 +3498,51 @@ export interface components {
             /** Error Type */
             type: string;
         };
+        /** Way */
+        Way: {
+            /** Id */
+            id: number;
+            /**
+             * Line
+             * @description the bus line that runs here
+             */
+            line?: string | null;
+            /** Modes */
+            modes: components["schemas"]["Mode"][];
+            /**
+             * Name
+             * @description the street or path's name
+             */
+            name?: string | null;
+            /**
+             * Oneway
+             * @description vehicles go source -> target only
+             * @default false
+             */
+            oneway: boolean;
+            /**
+             * Points
+             * @description the bends between source and target (the ends are the junctions')
+             */
+            points?: [
+                number,
+                number
+            ][];
+            /** Source */
+            source: number;
+            /**
+             * Speed
+             * @description speed limit for vehicles, m/s
+             */
+            speed?: number | null;
+            /**
+             * Stairs
+             * @default false
+             */
+            stairs: boolean;
+            /** Target */
+            target: number;
+        };
         /** WorkspaceCreate */
         WorkspaceCreate: {
             /**
@@ -3453,6 +3785,158 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Health"];
+                };
+            };
+        };
+    };
+    list_campuses_api_v1_navigator_campuses_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CampusSummary"][];
+                };
+            };
+        };
+    };
+    get_campus_api_v1_navigator_campuses__name__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Campus"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    find_places_api_v1_navigator_campuses__name__places_get: {
+        parameters: {
+            query: {
+                q: string;
+            };
+            header?: never;
+            path: {
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Place"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    set_public_api_v1_navigator_campuses__name__public_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PublicRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CampusSummary"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    routes_api_v1_navigator_routes_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RoutesRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoutesResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
         };

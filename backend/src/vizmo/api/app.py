@@ -28,13 +28,14 @@ from .routes import (
     files,
     health,
     jobs,
+    navigator,
     planners,
     scene,
     text,
     users,
     workspaces,
 )
-from .seeding import seed_demos
+from .seeding import seed_campus, seed_demos
 from .services import Services
 from .settings import MIB, Settings
 
@@ -49,12 +50,15 @@ def build_services(settings: Settings) -> Services:
 
 
 def start(services: Services) -> None:
-    """Migrate; on the first start (no users yet) create ``admin`` and the demos."""
+    """Migrate; on the first start (no users yet) create ``admin`` and the demos; the demo
+    campus whenever there is no campus yet."""
     services.db.migrate()
     if services.jobs is not None:
         services.jobs.start()
     with services.db.write() as session:
         first = accounts.ensure_admin(session, services.settings.admin_password)
+    if services.settings.seed_demos:
+        seed_campus(services)
     if first is None:
         return
     if first.generated_password is not None:
@@ -104,6 +108,7 @@ def create_app(settings: Settings) -> FastAPI:
         edits,
         planners,
         jobs,
+        navigator,
     )
     for module in routers:
         app.include_router(module.router, prefix=API)

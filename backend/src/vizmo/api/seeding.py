@@ -1,14 +1,15 @@
 """The demo workspaces, created for ``admin`` on the first start: the thesis' narrow plates
-with a PRM roadmap and path, an arm on a free base and a 2D maze (built by
+with a PRM roadmap and path, an arm on a free base, a 2D maze and the crossing door (built by
 :mod:`vizmo.demo.workspaces`, planner runs included). Each one's ``vizmo-scene.json`` says
-which files the viewer opens."""
+which files the viewer opens. And the navigator's demo campus, while there is no campus."""
 
 from __future__ import annotations
 
 import json
 
 from vizmo.demo.workspaces import demo_workspaces
-from vizmo.store import accounts, files, workspaces
+from vizmo.navigator.demo_campus import demo_campus
+from vizmo.store import accounts, campuses, files, workspaces
 
 from .services import Services
 
@@ -39,3 +40,12 @@ def seed_demos(services: Services) -> list[str]:
             )
             created.append(workspace.id)
     return created
+
+
+def seed_campus(services: Services) -> bool:
+    """Store the demo campus if there is no campus yet; whether it did."""
+    with services.db.write() as session:
+        if campuses.campus_infos(session):
+            return False
+        campuses.put_campus(session, demo_campus())
+    return True

@@ -49,6 +49,10 @@ class Settings:
     """Seconds a job's process may go silent before it counts as hung and is killed."""
     job_memory_mib: int = 0
     """MiB of memory a job may allocate beyond its loaded code; 0: no limit."""
+    public_rate: int = 60
+    """Calls a minute that one client may make to a public campus without a login."""
+    public_burst: int = 20
+    """Calls such a client may make at once before the rate holds them back."""
 
     @property
     def url(self) -> str:

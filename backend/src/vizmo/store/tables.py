@@ -12,6 +12,7 @@ from sqlalchemy import (
     BigInteger,
     Boolean,
     DateTime,
+    Float,
     ForeignKey,
     Integer,
     String,
@@ -209,3 +210,58 @@ class Job(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     started_at: Mapped[datetime | None]
     finished_at: Mapped[datetime | None]
+
+
+class CampusRow(Base):
+    """A campus of the navigator; its route graph and places are the rows below, one per
+    junction, way and place, so that they can be edited and queried one by one."""
+
+    __tablename__ = "campuses"
+    id: Mapped[int] = mapped_column(ID, primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), unique=True)
+    public: Mapped[bool] = mapped_column(Boolean, default=False)
+    """Whether routes over it are served without a login."""
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class CampusJunction(Base):
+    __tablename__ = "campus_junctions"
+    __table_args__ = (UniqueConstraint("campus_id", "number"),)
+    id: Mapped[int] = mapped_column(ID, primary_key=True)
+    campus_id: Mapped[int] = mapped_column(ForeignKey("campuses.id", ondelete="CASCADE"))
+    number: Mapped[int] = mapped_column(Integer)
+    x: Mapped[float] = mapped_column(Float)
+    y: Mapped[float] = mapped_column(Float)
+    transfers: Mapped[list[str]] = mapped_column(JSON)
+    name: Mapped[str | None] = mapped_column(String(200))
+
+
+class CampusWay(Base):
+    __tablename__ = "campus_ways"
+    __table_args__ = (UniqueConstraint("campus_id", "number"),)
+    id: Mapped[int] = mapped_column(ID, primary_key=True)
+    campus_id: Mapped[int] = mapped_column(ForeignKey("campuses.id", ondelete="CASCADE"))
+    number: Mapped[int] = mapped_column(Integer)
+    source: Mapped[int] = mapped_column(Integer)
+    target: Mapped[int] = mapped_column(Integer)
+    points: Mapped[list[list[float]]] = mapped_column(JSON)
+    name: Mapped[str | None] = mapped_column(String(200))
+    modes: Mapped[list[str]] = mapped_column(JSON)
+    oneway: Mapped[bool] = mapped_column(Boolean, default=False)
+    stairs: Mapped[bool] = mapped_column(Boolean, default=False)
+    speed: Mapped[float | None] = mapped_column(Float)
+    line: Mapped[str | None] = mapped_column(String(100))
+
+
+class CampusPlace(Base):
+    __tablename__ = "campus_places"
+    __table_args__ = (UniqueConstraint("campus_id", "key"),)
+    id: Mapped[int] = mapped_column(ID, primary_key=True)
+    campus_id: Mapped[int] = mapped_column(ForeignKey("campuses.id", ondelete="CASCADE"))
+    key: Mapped[str] = mapped_column(String(100))
+    name: Mapped[str] = mapped_column(String(200))
+    aliases: Mapped[list[str]] = mapped_column(JSON)
+    kind: Mapped[str] = mapped_column(String(16))
+    junction: Mapped[int] = mapped_column(Integer)
+    footprint: Mapped[list[list[float]]] = mapped_column(JSON)
+    height: Mapped[float] = mapped_column(Float, default=0.0)

@@ -1,0 +1,136 @@
+"""The navigator's API on the demo campus, stored in the database (SQLite and PostgreSQL):
+campuses, places, routes with directions, a public campus served without a login within a
+rate limit, and clear refusals."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests import api_support
+from tests.api_support import API, Api, error_of, make_app
+from vizmo.api.seeding import seed_campus
+from vizmo.navigator.demo_campus import demo_campus
+from vizmo.store import campuses
+
+fast_passwords = api_support.fast_passwords
+database_url = api_support.database_url
+CAMPUS = "Demo campus"
+ROUTES = f"{API}/navigator/routes"
+
+
+@pytest.fixture
+def app(tmp_path: Path, database_url: str | None, fast_passwords: None) -> Iterator[Api]:
+    """The app on each database, the demo campus stored, a public rate of 2 at once."""
+    with Api(make_app(tmp_path / "data", database_url, public_burst=2, public_rate=1)) as api:
+        assert seed_campus(api.app.state.services)
+        assert not seed_campus(api.app.state.services)  # once only
+        yield api
+
+
+def test_the_campus_reads_back_from_its_rows_as_it_was_stored(app: Api) -> None:
+    with app.app.state.services.db.read() as session:
+        stored = campuses.get_campus(session, CAMPUS)
+        infos = campuses.campus_infos(session)
+    assert stored == demo_campus()
+    assert [(i.name, i.public, i.places, i.ways) for i in infos] == [
+        (CAMPUS, False, len(stored.places), len(stored.ways))
+    ]
+
+
+def test_places_and_routes_with_directions(app: Api) -> None:
+    client = app.token_client("walker")
+    listed = client.get(f"{API}/navigator/campuses").json()
+    assert [c["name"] for c in listed] == [CAMPUS]
+    whole = client.get(f"{API}/navigator/campuses/{CAMPUS}").json()
+    assert len(whole["places"]) == 9 and len(whole["ways"]) == len(demo_campus().ways)
+    found = client.get(f"{API}/navigator/campuses/{CAMPUS}/places", params={"q": "kyle"}).json()
+    assert [p["id"] for p in found] == ["stadium"]
+
+    body = {
+        "campus": CAMPUS,
+        "start": "library",
+        "goal": "stadium",
+        "modes": ["walk", "bus"],
+        "alternatives": 3,
+    }
+    response = client.post(ROUTES, json=body)
+    assert response.status_code == 200, response.text
+    bus, walk = response.json()["routes"]
+    assert bus["modes"] == ["walk", "bus"] and walk["modes"] == ["walk"]
+    assert bus["duration"] < walk["duration"]
+    assert bus["summary"].startswith("Walk and bus: 440 m")
+    assert [i["kind"] for i in bus["directions"]] == [
+        "depart",
+        "depart",
+        "board",
+        "ride",
+        "depart",
+        "arrive",
+    ]
+    assert bus["directions"][3]["text"] == "Ride 2 stops to Stadium Stop (380 m) and get off there"
+    legs = bus["legs"]
+    assert legs[0]["points"][0] == [100.0, 110.0]  # the Library's entrance
+    assert legs[-1]["points"][-1] == [380.0, 225.0]  # the Stadium's
+    assert all(a["points"][-1] == b["points"][0] for a, b in itertools.pairwise(legs))
+
+    wheelchair = client.post(ROUTES, json={**body, "goal": "hilltop", "wheelchair": True}).json()
+    texts = [i["text"] for i in wheelchair["routes"][0]["directions"]]
+    assert "Turn right onto Hill Ramp for 130 m" in texts
+
+
+def test_bad_requests_say_what_did_not_fit(app: Api) -> None:
+    client = app.token_client("walker")
+    body = {"campus": CAMPUS, "start": "library", "goal": "stadium", "modes": ["walk"]}
+    assert (
+        "no place 'moon'"
+        in error_of(client.post(ROUTES, json={**body, "goal": "moon"}), 422)["message"]
+    )
+    assert client.post(ROUTES, json={**body, "modes": []}).status_code == 422
+    assert client.post(ROUTES, json={**body, "modes": ["teleport"]}).status_code == 422
+    assert client.post(ROUTES, json={**body, "alternatives": 4}).status_code == 422
+    missing = client.post(ROUTES, json={**body, "campus": "Elsewhere"})
+    assert "no campus 'Elsewhere'" in error_of(missing, 404)["message"]
+
+
+def test_a_public_campus_needs_no_login_and_keeps_each_client_to_a_rate(app: Api) -> None:
+    anonymous = app.anonymous()
+    body = {"campus": CAMPUS, "start": "library", "goal": "stadium", "modes": ["walk"]}
+    assert error_of(anonymous.post(ROUTES, json=body), 401)["error"] == "not_authenticated"
+    assert anonymous.get(f"{API}/navigator/campuses").json() == []
+    assert (
+        app.token_client("walker")
+        .put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
+        .status_code
+        == 403
+    )
+    made = app.admin.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
+    assert made.status_code == 200 and made.json()["public"] is True
+    assert [c["name"] for c in anonymous.get(f"{API}/navigator/campuses").json()] == [CAMPUS]
+    # Two at once (the burst), then one a minute: the third call waits.
+    assert [anonymous.post(ROUTES, json=body).status_code for _ in range(2)] == [200, 200]
+    limited = anonymous.post(ROUTES, json=body)
+    assert error_of(limited, 429)["error"] == "rate_limited"
+    assert 1 <= int(limited.headers["Retry-After"]) <= 60
+    # A caller who logged in is not held back.
+    walker = app.token_client("walker")
+    assert walker.post(ROUTES, json=body).status_code == 200
+    assert (
+        app.admin.put(f"{API}/navigator/campuses/Nowhere/public", json={"public": True}).status_code
+        == 404
+    )
+
+
+def test_a_campus_stored_again_is_read_anew(app: Api) -> None:
+    client = app.token_client("walker")
+    body = {"campus": CAMPUS, "start": "library", "goal": "stadium", "modes": ["walk"]}
+    assert client.post(ROUTES, json=body).status_code == 200  # cached now
+    renamed = demo_campus()
+    renamed.places[0] = renamed.places[0].model_copy(update={"id": "books"})
+    with app.app.state.services.db.write() as session:
+        campuses.put_campus(session, renamed)
+    assert "no place 'library'" in error_of(client.post(ROUTES, json=body), 422)["message"]
+    assert client.post(ROUTES, json={**body, "start": "books"}).status_code == 200
