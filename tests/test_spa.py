@@ -18,7 +18,7 @@ fast_passwords = api_support.fast_passwords
 INDEX = b"<!doctype html><title>app</title>"
 RENDER = b"<!doctype html><title>render</title>"
 SCRIPT = b"console.log('vizmo');"
-APP_ROUTES = ["/", "/login", "/workspaces", "/workspaces/0f3a9c"]
+APP_ROUTES = ["/", "/login", "/workspaces", "/workspaces/0f3a9c", "/navigator"]
 
 
 @pytest.fixture

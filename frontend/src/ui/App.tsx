@@ -6,6 +6,7 @@ import { ApiError, errorText } from "../api/http";
 import { me } from "../api/workspace";
 import { LoginPage } from "./LoginPage";
 import { navigate, useRoute } from "./navigation";
+import { NavigatorPage } from "./navigator/NavigatorPage";
 import { WorkspacePage } from "./WorkspacePage";
 import { WorkspacesPage } from "./WorkspacesPage";
 
@@ -53,6 +54,7 @@ export function App() {
       </Center>
     );
   }
+  if (route.page === "navigator") return <NavigatorPage campus={route.campus} me={user} />;
   if (user === null || route.page === "login") {
     const next = route.page === "login" ? route.next : location.pathname + location.search;
     return <LoginPage next={next === "/" ? null : next} onLoggedIn={loggedIn} />;

@@ -46,6 +46,9 @@ export function WorkspacesPage({ me, onLoggedOut }: { me: Me; onLoggedOut: () =>
         <Group justify="space-between">
           <Title order={2}>Workspaces</Title>
           <Group>
+            <Anchor size="sm" onClick={() => navigate({ page: "navigator", campus: null })}>
+              Campus navigator
+            </Anchor>
             <Text size="sm">{me.user.username}</Text>
             <Button variant="subtle" onClick={() => logout().then(onLoggedOut)}>
               Log out

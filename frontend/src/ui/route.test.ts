@@ -17,6 +17,13 @@ describe("routes", () => {
     });
   });
 
+  it("takes the navigator's campus", () => {
+    expect(parseRoute("/navigator", "")).toEqual({ page: "navigator", campus: null });
+    const route = { page: "navigator" as const, campus: "Demo campus" };
+    const url = new URL(routeUrl(route), "http://x");
+    expect(parseRoute(url.pathname, url.search)).toEqual(route);
+  });
+
   it("writes back what it parses", () => {
     const route = {
       page: "workspace" as const,

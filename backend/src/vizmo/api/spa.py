@@ -17,7 +17,7 @@ from starlette.routing import BaseRoute, Route
 
 from .problems import ApiError, not_found
 
-APP_ROUTES = ("/", "/login", "/workspaces", "/workspaces/{workspace_id}")
+APP_ROUTES = ("/", "/login", "/workspaces", "/workspaces/{workspace_id}", "/navigator")
 INDEX = "index.html"
 RENDER = "render.html"
 PAGE_CACHE = "no-cache"

@@ -1,6 +1,6 @@
 """The demo campus: a 400 x 300 m grid of named streets, four buildings, two parking lots, a
 bus line with three stops, a hill reached by stairs or by a ramp, and Campus Drive, a slow
-diagonal across the quad. It is small enough to know its answers (tests/test_navigator.py):
+road across the quad. It is small enough to know its answers (tests/test_navigator.py):
 
 - a car from West Parking to North Parking: the shortest way takes Campus Drive through the
   middle; the fastest goes round by West Avenue and North Street;
@@ -123,10 +123,13 @@ def _streets(build: _Builder) -> None:
         _street(build, name, _half_blocks(ys), _on_avenue(x), x in (xs[0], xs[-1]))
     for y, name in STREETS.items():
         _street(build, name, _half_blocks(xs), _on_street(y), y in (ys[0], ys[-1]))
-    build.way((0.0, 0.0), (200.0, 150.0), [Mode.CAR, Mode.BIKE], "Campus Drive", speed=DRIVE_SPEED)
-    build.way(
-        (200.0, 150.0), (400.0, 300.0), [Mode.CAR, Mode.BIKE], "Campus Drive", speed=DRIVE_SPEED
-    )
+    # Across the quad between the buildings, through the middle crossing.
+    drive = [Mode.CAR, Mode.BIKE]
+    for a, bend, b in (
+        ((0.0, 0.0), (170.0, 40.0), (200.0, 150.0)),
+        ((200.0, 150.0), (240.0, 290.0), (400.0, 300.0)),
+    ):
+        build.way(a, b, drive, "Campus Drive", bends=[bend], speed=DRIVE_SPEED)
 
 
 def _buildings(build: _Builder) -> list[Place]:
@@ -154,14 +157,14 @@ def _buildings(build: _Builder) -> list[Place]:
 
 
 def _parking_and_stops(build: _Builder) -> list[Place]:
-    def lot(id: str, name: str, point: Point, corner: Point) -> Place:
-        (x, y), (cx, cy) = point, corner
+    def lot(id: str, name: str, point: Point, box: tuple[float, float, float, float]) -> Place:
+        x0, y0, x1, y1 = box
         return Place(
             id=id,
             name=name,
             kind=PlaceKind.PARKING,
             junction=build.at(point, [Mode.CAR, Mode.BIKE], name),
-            footprint=[(x, y), (cx, y), (cx, cy), (x, cy)],
+            footprint=[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
         )
 
     def stop(id: str, name: str, point: Point) -> Place:
@@ -169,8 +172,8 @@ def _parking_and_stops(build: _Builder) -> list[Place]:
         return Place(id=id, name=name, kind=PlaceKind.BUS_STOP, junction=junction)
 
     return [
-        lot("west-parking", "West Parking", (0.0, 75.0), (-40.0, 115.0)),
-        lot("north-parking", "North Parking", (400.0, 300.0), (440.0, 340.0)),
+        lot("west-parking", "West Parking", (0.0, 75.0), (-45.0, 55.0, -5.0, 95.0)),
+        lot("north-parking", "North Parking", (400.0, 300.0), (405.0, 305.0, 445.0, 340.0)),
         stop("library-stop", "Library Stop", (100.0, 150.0)),
         stop("center-stop", "Center Stop", (300.0, 150.0)),
         stop("stadium-stop", "Stadium Stop", (400.0, 225.0)),

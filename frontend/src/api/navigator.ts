@@ -1,0 +1,21 @@
+/** The navigator's REST calls: campuses, places, routes with directions. */
+import type { Schema } from "@vizmo/shared-schema";
+import { API, getJson, sendJson } from "./http";
+
+export type Campus = Schema<"Campus">;
+export type CampusSummary = Schema<"CampusSummary">;
+export type Place = Schema<"Place">;
+export type Mode = Schema<"Mode">;
+export type RoutesRequest = Schema<"RoutesRequest">;
+export type RouteOut = Schema<"RouteOut">;
+export type RoutesResponse = Schema<"RoutesResponse">;
+
+const base = `${API}/navigator`;
+
+export const listCampuses = (): Promise<CampusSummary[]> => getJson(`${base}/campuses`);
+
+export const getCampus = (name: string, signal?: AbortSignal): Promise<Campus> =>
+  getJson(`${base}/campuses/${encodeURIComponent(name)}`, signal);
+
+export const findRoutes = (request: RoutesRequest): Promise<RoutesResponse> =>
+  sendJson("POST", `${base}/routes`, request);

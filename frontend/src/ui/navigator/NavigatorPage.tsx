@@ -1,0 +1,258 @@
+/**
+ * The campus navigator (/navigator): from a place to another by the modes and preference
+ * chosen. Places are searched by name or alias, or clicked on the map (the first click sets
+ * the start, the next the goal); the routes found (up to three alternatives) are drawn on the
+ * map and told step by step. Open to anyone when the campus is public; otherwise after login.
+ */
+import {
+  Alert,
+  Anchor,
+  Card,
+  Chip,
+  Group,
+  List,
+  Loader,
+  NumberInput,
+  SegmentedControl,
+  Select,
+  Stack,
+  Switch,
+  Text,
+  Title,
+} from "@mantine/core";
+import { useEffect, useMemo, useState } from "react";
+import type { Me } from "@vizmo/shared-schema";
+import { errorText } from "../../api/http";
+import {
+  findRoutes,
+  getCampus,
+  listCampuses,
+  type Campus,
+  type CampusSummary,
+  type Mode,
+  type Place,
+  type RouteOut,
+} from "../../api/navigator";
+import { navigate } from "../navigation";
+import { CampusMap } from "./CampusMap";
+import { MODE_COLORS } from "./campusMap";
+
+const MODES: { value: Mode; label: string }[] = [
+  { value: "walk", label: "Walk" },
+  { value: "bike", label: "Bike" },
+  { value: "bus", label: "Bus" },
+  { value: "car", label: "Car" },
+];
+const KIND_LABELS: Record<string, string> = {
+  building: "Buildings",
+  parking: "Parking",
+  bus_stop: "Bus stops",
+  landmark: "Landmarks",
+};
+
+function placeOptions(campus: Campus) {
+  const groups = new Map<string, { value: string; label: string }[]>();
+  for (const place of campus.places) {
+    const group = KIND_LABELS[place.kind] ?? place.kind;
+    const label = place.aliases?.length
+      ? `${place.name} (${place.aliases.join(", ")})`
+      : place.name;
+    groups.set(group, [...(groups.get(group) ?? []), { value: place.id, label }]);
+  }
+  return [...groups].map(([group, items]) => ({ group, items }));
+}
+
+export function NavigatorPage({ campus: asked, me }: { campus: string | null; me: Me | null }) {
+  const [campuses, setCampuses] = useState<CampusSummary[] | null>(null);
+  const [campus, setCampus] = useState<Campus | null>(null);
+  const [start, setStart] = useState<string | null>(null);
+  const [goal, setGoal] = useState<string | null>(null);
+  const [modes, setModes] = useState<Mode[]>(["walk"]);
+  const [preference, setPreference] = useState<"fastest" | "shortest">("fastest");
+  const [wheelchair, setWheelchair] = useState(false);
+  const [alternatives, setAlternatives] = useState(2);
+  const [routes, setRoutes] = useState<RouteOut[] | null>(null);
+  const [chosen, setChosen] = useState(0);
+  const [error, setError] = useState<string | null>(null);
+
+  useEffect(() => {
+    listCampuses().then(setCampuses, (e: unknown) => setError(errorText(e)));
+  }, []);
+  const name = asked ?? campuses?.[0]?.name ?? null;
+  useEffect(() => {
+    if (name === null) return;
+    const abort = new AbortController();
+    getCampus(name, abort.signal).then(
+      (found) => !abort.signal.aborted && setCampus(found),
+      (e: unknown) => !abort.signal.aborted && setError(errorText(e)),
+    );
+    return () => abort.abort();
+  }, [name]);
+
+  const places = useMemo(() => new Map(campus?.places.map((p) => [p.id, p])), [campus]);
+  useEffect(() => {
+    if (campus === null || start === null || goal === null || modes.length === 0) {
+      setRoutes(null);
+      return;
+    }
+    let current = true;
+    setError(null);
+    findRoutes({ campus: campus.name, start, goal, modes, preference, alternatives, wheelchair })
+      .then((found) => {
+        if (!current) return;
+        setRoutes(found.routes);
+        setChosen(0);
+      })
+      .catch((e: unknown) => current && setError(errorText(e)));
+    return () => {
+      current = false;
+    };
+  }, [campus, start, goal, modes.join(","), preference, alternatives, wheelchair]);
+
+  const pick = (place: Place) => {
+    if (start === null || goal !== null) {
+      setStart(place.id);
+      setGoal(null);
+    } else setGoal(place.id);
+  };
+
+  if (campuses !== null && campuses.length === 0)
+    return (
+      <Stack p="lg">
+        <Title order={2}>Campus navigator</Title>
+        <Text>
+          No campus is open to everyone.{" "}
+          {me === null && (
+            <Anchor href={`/login?next=${encodeURIComponent("/navigator")}`}>Log in</Anchor>
+          )}
+        </Text>
+      </Stack>
+    );
+  const route = routes?.[chosen];
+  return (
+    <Group align="stretch" gap={0} wrap="nowrap" h="100%" data-testid="navigator">
+      <Stack w={360} p="md" gap="sm" style={{ overflowY: "auto" }}>
+        <Group justify="space-between">
+          <Title order={3}>Campus navigator</Title>
+          {me !== null && (
+            <Anchor size="sm" onClick={() => navigate({ page: "workspaces" })}>
+              Workspaces
+            </Anchor>
+          )}
+        </Group>
+        {campuses !== null && campuses.length > 1 && (
+          <Select
+            label="Campus"
+            value={name}
+            data={campuses.map((c) => c.name)}
+            onChange={(v) => v && navigate({ page: "navigator", campus: v })}
+          />
+        )}
+        {campus === null ? (
+          <Loader size="sm" />
+        ) : (
+          <>
+            <Select
+              label="From"
+              description="Search a place, or click the map"
+              searchable
+              clearable
+              data={placeOptions(campus)}
+              value={start}
+              onChange={setStart}
+            />
+            <Select
+              label="To"
+              description="Search a place, or click the map again"
+              searchable
+              clearable
+              data={placeOptions(campus)}
+              value={goal}
+              onChange={setGoal}
+            />
+            <Chip.Group multiple value={modes} onChange={(v) => setModes(v as Mode[])}>
+              <Group gap={6}>
+                {MODES.map((m) => (
+                  <Chip key={m.value} value={m.value} size="xs">
+                    {m.label}
+                  </Chip>
+                ))}
+              </Group>
+            </Chip.Group>
+            <SegmentedControl
+              size="xs"
+              value={preference}
+              onChange={(v) => setPreference(v as "fastest" | "shortest")}
+              data={[
+                { value: "fastest", label: "Fastest" },
+                { value: "shortest", label: "Shortest" },
+              ]}
+            />
+            <Group justify="space-between">
+              <Switch
+                size="xs"
+                label="Wheelchair (no stairs)"
+                checked={wheelchair}
+                onChange={(e) => setWheelchair(e.currentTarget.checked)}
+              />
+              <NumberInput
+                size="xs"
+                w={110}
+                label="Alternatives"
+                min={1}
+                max={3}
+                value={alternatives}
+                onChange={(v) => setAlternatives(Math.min(3, Math.max(1, Number(v) || 1)))}
+              />
+            </Group>
+          </>
+        )}
+        {error && <Alert color="red">{error}</Alert>}
+        {routes !== null && routes.length === 0 && (
+          <Alert color="yellow">No route by these modes.</Alert>
+        )}
+        {routes?.map((r, k) => (
+          <Card
+            key={k}
+            withBorder
+            padding="xs"
+            data-testid="route-card"
+            style={{ cursor: "pointer", borderColor: k === chosen ? "#228be6" : undefined }}
+            onClick={() => setChosen(k)}
+          >
+            <Group gap={4}>
+              {r.modes.map((m) => (
+                <span
+                  key={m}
+                  style={{ width: 10, height: 10, background: MODE_COLORS[m], borderRadius: 5 }}
+                />
+              ))}
+              <Text size="sm" fw={k === chosen ? 700 : 400}>
+                {r.summary}
+              </Text>
+            </Group>
+          </Card>
+        ))}
+        {route !== undefined && (
+          <List size="sm" spacing={2} data-testid="directions">
+            {route.directions.map((d, i) => (
+              <List.Item key={i}>{d.text}</List.Item>
+            ))}
+          </List>
+        )}
+      </Stack>
+      <div style={{ flex: 1, minWidth: 0 }}>
+        {campus !== null && (
+          <CampusMap
+            campus={campus}
+            routes={routes ?? []}
+            chosen={chosen}
+            start={start === null ? null : (places.get(start) ?? null)}
+            goal={goal === null ? null : (places.get(goal) ?? null)}
+            onPick={pick}
+          />
+        )}
+      </div>
+    </Group>
+  );
+}
