@@ -12,6 +12,8 @@ import pytest
 
 from tests import api_support
 from tests.api_support import API, Api, error_of, make_app
+from vizmo.api.problems import ApiError
+from vizmo.api.rate import RateLimit
 from vizmo.api.seeding import seed_campus
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.store import campuses
@@ -134,3 +136,23 @@ def test_a_campus_stored_again_is_read_anew(app: Api) -> None:
         campuses.put_campus(session, renamed)
     assert "no place 'library'" in error_of(client.post(ROUTES, json=body), 422)["message"]
     assert client.post(ROUTES, json={**body, "start": "books"}).status_code == 200
+
+
+def test_the_rate_limit_refills_and_forgets_the_least_recent_client(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    now = [0.0]
+    limit = RateLimit(per_minute=60, burst=2, clock=lambda: now[0])
+    limit.take("a")
+    limit.take("a")
+    with pytest.raises(ApiError) as refused:
+        limit.take("a")
+    assert refused.value.status == 429 and refused.value.headers == {"Retry-After": "1"}
+    now[0] = 1.0  # a second later: one call more
+    limit.take("a")
+    monkeypatch.setattr("vizmo.api.rate.MAX_CLIENTS", 2)
+    limit.take("b")
+    limit.take("c")  # "a" is the least recently seen: dropped, back with a full bucket
+    assert list(limit.buckets) == ["b", "c"]
+    with pytest.raises(ValueError, match="calls a minute > 0"):
+        RateLimit(per_minute=0, burst=1)

@@ -155,6 +155,33 @@ def _tiny(oneway: bool, stairs_only: bool = False) -> Campus:
     return Campus(name="tiny", junctions=junctions, ways=ways, places=places)
 
 
+def test_a_car_and_a_bus_change_where_both_stop_without_walking() -> None:
+    junctions = [
+        Junction(id=0, x=0, y=0, transfers=[Mode.CAR]),
+        Junction(id=1, x=100, y=0, transfers=[Mode.CAR, Mode.BUS]),
+        Junction(id=2, x=200, y=0, transfers=[Mode.BUS]),
+    ]
+    ways = [
+        Way(id=0, source=0, target=1, modes=[Mode.CAR], name="Road"),
+        Way(id=1, source=1, target=2, modes=[Mode.BUS], name="Busway", line="Line 1"),
+    ]
+    places = [
+        Place(id="home", name="Home", kind=PlaceKind.PARKING, junction=0),
+        Place(id="work", name="Work", kind=PlaceKind.BUS_STOP, junction=2),
+    ]
+    campus = Campus(name="park and ride", junctions=junctions, ways=ways, places=places)
+    for modes in ({Mode.CAR, Mode.BUS}, {Mode.WALK, Mode.CAR, Mode.BUS}):
+        (found,) = plan_routes(campus, RouteRequest("home", "work", frozenset(modes)))
+        assert [leg.mode for leg in found.legs] == [Mode.CAR, Mode.BUS]
+    assert plan_routes(campus, RouteRequest("home", "work", frozenset({Mode.CAR}))) == []
+
+
+def test_asking_for_the_wheelchair_mode_is_asking_for_a_wheelchair() -> None:
+    found = route("library", "hilltop", Mode.WHEELCHAIR, preference=Preference.SHORTEST)
+    assert "Hill Stairs" not in way_names(found)
+    assert {leg.mode for leg in found.legs} == {Mode.WHEELCHAIR}
+
+
 def test_one_way_streets_hold_for_vehicles_only() -> None:
     campus = _tiny(oneway=True)
     back_by_car = plan_routes(campus, RouteRequest("b", "a", frozenset({Mode.CAR})))[0]
@@ -190,7 +217,7 @@ def test_words_for_turns_distances_and_times() -> None:
         "turn sharp left",
         "make a U-turn",
     ]
-    assert [metres(d) for d in (42.4, 437.0, 1520.0)] == ["42 m", "440 m", "1.5 km"]
+    assert [metres(d) for d in (42.4, 225.0, 437.0, 1520.0)] == ["42 m", "230 m", "440 m", "1.5 km"]
     assert [duration_text(s) for s in (0.2, 45, 287, 1500)] == [
         "1 s",
         "45 s",
@@ -223,6 +250,8 @@ def test_every_route_hangs_together(
         CAMPUS.junction_by_id[a.junction].point, CAMPUS.junction_by_id[b.junction].point
     )
     for r in found:
+        if not request.foot_anywhere and start != goal:  # then a vehicle takes one there
+            assert any(leg.mode not in FOOT for leg in r.legs)
         at = a.junction
         for leg in r.legs:
             assert leg.start == at
@@ -230,6 +259,7 @@ def test_every_route_hangs_together(
             if leg.mode not in FOOT:
                 assert leg.mode in CAMPUS.junction_by_id[leg.start].transfers
                 assert leg.mode in CAMPUS.junction_by_id[leg.end].transfers
+            assert leg.steps  # every leg, a vehicle's too, goes somewhere
             for step in leg.steps:
                 way = CAMPUS.way_by_id[step.way]
                 assert at == (way.source if step.forward else way.target)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 
+from sqlalchemy.exc import IntegrityError
+
 from vizmo.demo.workspaces import demo_workspaces
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.store import accounts, campuses, files, workspaces
@@ -43,9 +45,13 @@ def seed_demos(services: Services) -> list[str]:
 
 
 def seed_campus(services: Services) -> bool:
-    """Store the demo campus if there is no campus yet; whether it did."""
-    with services.db.write() as session:
-        if campuses.campus_infos(session):
-            return False
-        campuses.put_campus(session, demo_campus())
+    """Store the demo campus if there is no campus yet; whether it did (False too when a
+    second server starting at the same moment stored it first)."""
+    try:
+        with services.db.write() as session:
+            if campuses.campus_infos(session):
+                return False
+            campuses.put_campus(session, demo_campus())
+    except IntegrityError:
+        return False
     return True

@@ -132,9 +132,15 @@ def _streets(build: _Builder) -> None:
         build.way(a, b, drive, "Campus Drive", bends=[bend], speed=DRIVE_SPEED)
 
 
+def _rectangle(box: tuple[float, float, float, float]) -> list[Point]:
+    """The outline of an axis-aligned box (x0, y0, x1, y1), counter-clockwise."""
+    x0, y0, x1, y1 = box
+    return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
 def _buildings(build: _Builder) -> list[Place]:
     places = []
-    for id, name, aliases, (x0, y0, x1, y1), height, (ex, ey) in BUILDINGS:
+    for id, name, aliases, box, height, (ex, ey) in BUILDINGS:
         places.append(
             Place(
                 id=id,
@@ -142,7 +148,7 @@ def _buildings(build: _Builder) -> list[Place]:
                 aliases=aliases,
                 kind=PlaceKind.BUILDING,
                 junction=build.at((float(ex), float(ey)), [Mode.BIKE], f"{name} entrance"),
-                footprint=[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+                footprint=_rectangle(box),
                 height=height,
             )
         )
@@ -158,13 +164,12 @@ def _buildings(build: _Builder) -> list[Place]:
 
 def _parking_and_stops(build: _Builder) -> list[Place]:
     def lot(id: str, name: str, point: Point, box: tuple[float, float, float, float]) -> Place:
-        x0, y0, x1, y1 = box
         return Place(
             id=id,
             name=name,
             kind=PlaceKind.PARKING,
             junction=build.at(point, [Mode.CAR, Mode.BIKE], name),
-            footprint=[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+            footprint=_rectangle(box),
         )
 
     def stop(id: str, name: str, point: Point) -> Place:

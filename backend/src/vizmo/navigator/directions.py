@@ -95,7 +95,7 @@ def metres(distance: float) -> str:
     if distance < 100:
         return f"{round(distance)} m"
     if distance < 1000:
-        return f"{round(distance, -1):.0f} m"
+        return f"{int(distance / 10 + 0.5) * 10} m"  # halves up, not to even
     return f"{distance / 1000:.1f} km"
 
 
@@ -134,10 +134,12 @@ def _onto(stretch: _Stretch) -> str:
     return f"onto {stretch.name}" if stretch.name else "onto the path"
 
 
-def _moving(campus: Campus, leg: Leg, heading: float | None) -> list[Instruction]:
-    """The instructions of a leg on foot, by bike or by car: its first heading, then a turn at
-    every change of way."""
+def _moving(campus: Campus, leg: Leg) -> list[Instruction]:
+    """The instructions of a leg on foot, by bike or by car: its first heading (every leg
+    starts afresh: a change of mode comes between two legs), then a turn at every change of
+    way."""
     out: list[Instruction] = []
+    heading: float | None = None
     for stretch in _stretches(campus, leg.steps):
         start = stretch.points[0]
         if stretch.stairs:
@@ -209,19 +211,15 @@ def directions(campus: Campus, route: Route, start: Place, goal: Place) -> list[
             campus.junction_by_id[start.junction].point,
         )
     ]
-    heading: float | None = None
     for leg in route.legs:
-        if leg.mode in VEHICLES:  # getting on or off, one sets off afresh
+        if leg.mode in VEHICLES:
             out.append(_board(campus, leg))
-            heading = None
         if leg.mode is Mode.BUS:
             out.append(_bus(campus, leg))
             continue
-        out += _moving(campus, leg, heading)
-        heading = _stretches(campus, leg.steps)[-1].heading_out
+        out += _moving(campus, leg)
         if leg.mode in VEHICLES:
             out.append(_alight(campus, leg))
-            heading = None
     end = campus.junction_by_id[goal.junction].point
     out.append(Instruction(Kind.ARRIVE, f"Arrive at {goal.name}", None, 0.0, end))
     return out

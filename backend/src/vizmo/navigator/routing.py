@@ -2,12 +2,14 @@
 alternatives.
 
 The search runs Dijkstra over states (junction, mode, phase). Going on foot (walking, or a
-wheelchair for a wheelchair user) gets a traveller to and from vehicles, which they board and
-leave only where a junction allows it (see :mod:`vizmo.navigator.campus`); each change costs
-a little (unlocking a bike, parking, waiting for the bus). When the modes asked for include
-going on foot, it may be used anywhere; when they do not (say, only the car), it is allowed
-only before the first vehicle and after the last (``phase`` 0, 1, 2), so that the route does
-use a vehicle. A wheelchair route takes no stairs.
+wheelchair for a wheelchair user) gets a traveller to and from vehicles. A vehicle is boarded
+only where a junction allows it (see :mod:`vizmo.navigator.campus`), and only together with a
+first way travelled by it, so that a vehicle leg always goes somewhere; it is left where its
+junction allows, on foot or straight onto another vehicle allowed there. Each boarding costs a
+little (unlocking a bike, fetching the car, waiting for the bus). When the modes asked for
+include going on foot, it may be used anywhere; when they do not (say, only the car), it is
+allowed only before the first vehicle and after the last (``phase`` 0, 1, 2), so that the
+route does use a vehicle. A wheelchair route takes no stairs.
 
 Alternatives are the best route by every combination of the modes asked for (on foot alone,
 on foot and each vehicle, all of them), then routes found with the ways of those already
@@ -19,7 +21,6 @@ from __future__ import annotations
 
 import heapq
 import itertools
-from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -95,7 +96,8 @@ class RouteRequest:
 
     @property
     def foot(self) -> Mode:
-        return Mode.WHEELCHAIR if self.wheelchair else Mode.WALK
+        """How the traveller goes on foot: by wheelchair when asked for either way."""
+        return Mode.WHEELCHAIR if self.wheelchair or Mode.WHEELCHAIR in self.modes else Mode.WALK
 
     @property
     def vehicles(self) -> frozenset[Mode]:
@@ -114,8 +116,9 @@ def way_speed(way: Way, mode: Mode) -> float:
 
 
 State = tuple[int, Mode, int]
-"""(junction, mode, phase): phase 0 on foot before any vehicle, 1 on or between vehicles,
-2 on foot after them; always 0 when going on foot is allowed anywhere."""
+"""(junction, mode, phase): phase 0 on foot before any vehicle, 1 on vehicles (changing
+straight from one to another), 2 on foot after them; always 0 when going on foot is allowed
+anywhere."""
 
 
 class _Graph:
@@ -166,17 +169,35 @@ class _Search:
     def _boarding_cost(self, vehicle: Mode) -> float:
         return TRANSFER_METRES if self.shortest else TRANSFER_SECONDS[vehicle]
 
-    def _changes(self, junction: Junction, mode: Mode, phase: int) -> Iterable[tuple[State, float]]:
-        """The changes of mode at a junction, each with its cost (getting off is free)."""
-        foot = self.request.foot
-        if mode is foot:
-            if not self.foot_anywhere and phase == 2:
-                return
-            for vehicle in sorted(self.vehicles & frozenset(junction.transfers)):
-                after = (junction.id, vehicle, 0 if self.foot_anywhere else 1)
-                yield after, self._boarding_cost(vehicle)
-        elif mode in junction.transfers:
-            yield (junction.id, foot, 0 if self.foot_anywhere else 2), 0.0
+    def _boardable(self, junction: Junction, mode: Mode, phase: int) -> list[Mode]:
+        """The vehicles one may board at a junction, coming on foot (before any vehicle, when
+        going on foot is not allowed anywhere) or leaving a vehicle that may be left here."""
+        here = self.vehicles & frozenset(junction.transfers)
+        if mode is self.request.foot:
+            if not self.foot_anywhere and phase != 0:
+                return []
+        elif mode not in junction.transfers:
+            return []
+        return sorted(here - {mode})
+
+    def _nexts(self, state: State) -> list[tuple[State, float, Step | None]]:
+        """The states one move away, with what the move costs and the way it travels."""
+        junction, mode, phase = state
+        at = self.graph.campus.junction_by_id[junction]
+        boardable = self._boardable(at, mode, phase)
+        riding = 0 if self.foot_anywhere else 1
+        out: list[tuple[State, float, Step | None]] = []
+        for way, forward, other in self.graph.around[junction]:
+            if self._travels(way, mode, forward):
+                step = Step(way.id, forward, mode)
+                out.append(((other, mode, phase), self._way_cost(way, mode), step))
+            for vehicle in boardable:
+                if self._travels(way, vehicle, forward):
+                    cost = self._boarding_cost(vehicle) + self._way_cost(way, vehicle)
+                    out.append(((other, vehicle, riding), cost, Step(way.id, forward, vehicle)))
+        if mode in VEHICLES and mode in at.transfers:
+            out.append(((junction, self.request.foot, 0 if self.foot_anywhere else 2), 0.0, None))
+        return out
 
     def run(self, start: int, goal: int) -> list[_Move] | None:
         """The moves from (start, on foot) to (goal, on foot), or None when none get there."""
@@ -187,24 +208,13 @@ class _Search:
         came: dict[State, _Move] = {}
         order = itertools.count()
         heap: list[tuple[float, int, State]] = [(0.0, next(order), first)]
-        junctions = self.graph.campus.junction_by_id
         while heap:
             cost, _, state = heapq.heappop(heap)
             if state == done:
                 return self._moves(came, state)
             if cost > best[state]:
                 continue
-            junction, mode, phase = state
-            nexts: list[tuple[State, float, Step | None]] = [
-                ((other, mode, phase), self._way_cost(way, mode), Step(way.id, forward, mode))
-                for way, forward, other in self.graph.around[junction]
-                if self._travels(way, mode, forward)
-            ]
-            nexts += [
-                (after, added, None)
-                for after, added in self._changes(junctions[junction], mode, phase)
-            ]
-            for after, added, step in nexts:
+            for after, added, step in self._nexts(state):
                 total = cost + added
                 if total < best.get(after, float("inf")):
                     best[after] = total

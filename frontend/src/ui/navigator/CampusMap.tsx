@@ -3,7 +3,16 @@
  * A click names the place under it (or nearest). */
 import type { MouseEvent } from "react";
 import type { Campus, Place, RouteOut } from "../../api/navigator";
-import { MODE_COLORS, campusFrame, fromSvg, pathData, placeAt, toSvg } from "./campusMap";
+import {
+  MODE_COLORS,
+  campusFrame,
+  fromSvg,
+  junctionsById,
+  pathData,
+  placeAt,
+  toSvg,
+  wayPolyline,
+} from "./campusMap";
 
 const PLACE_FILL: Record<string, string> = {
   building: "#ced4da",
@@ -28,12 +37,7 @@ export function CampusMap({
   onPick: (place: Place) => void;
 }) {
   const frame = campusFrame(campus);
-  const junctions = new Map(campus.junctions.map((j) => [j.id, j]));
-  const wayPoints = (w: Campus["ways"][number]): [number, number][] => {
-    const a = junctions.get(w.source)!;
-    const b = junctions.get(w.target)!;
-    return [[a.x, a.y], ...(w.points ?? []), [b.x, b.y]];
-  };
+  const junctions = junctionsById(campus);
   const click = (event: MouseEvent<SVGSVGElement>) => {
     // The screen point in the viewBox's units, whatever the scaling and letterboxing.
     const screen = event.currentTarget.getScreenCTM();
@@ -81,7 +85,7 @@ export function CampusMap({
         return (
           <path
             key={w.id}
-            d={pathData(wayPoints(w), frame)}
+            d={pathData(wayPolyline(junctions, w), frame)}
             fill="none"
             stroke={road ? "#adb5bd" : "#ced4da"}
             strokeWidth={road ? 8 : 3}

@@ -80,6 +80,12 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   }, []);
   const name = asked ?? campuses?.[0]?.name ?? null;
   useEffect(() => {
+    // Another campus: nothing of the one before carries over.
+    setCampus(null);
+    setStart(null);
+    setGoal(null);
+    setRoutes(null);
+    setError(null);
     if (name === null) return;
     const abort = new AbortController();
     getCampus(name, abort.signal).then(
@@ -90,6 +96,7 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   }, [name]);
 
   const places = useMemo(() => new Map(campus?.places.map((p) => [p.id, p])), [campus]);
+  const options = useMemo(() => (campus === null ? [] : placeOptions(campus)), [campus]);
   useEffect(() => {
     if (campus === null || start === null || goal === null || modes.length === 0) {
       setRoutes(null);
@@ -103,7 +110,11 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
         setRoutes(found.routes);
         setChosen(0);
       })
-      .catch((e: unknown) => current && setError(errorText(e)));
+      .catch((e: unknown) => {
+        if (!current) return;
+        setRoutes(null);
+        setError(errorText(e));
+      });
     return () => {
       current = false;
     };
@@ -120,12 +131,14 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
     return (
       <Stack p="lg">
         <Title order={2}>Campus navigator</Title>
-        <Text>
-          No campus is open to everyone.{" "}
-          {me === null && (
+        {me === null ? (
+          <Text>
+            No campus is open to everyone.{" "}
             <Anchor href={`/login?next=${encodeURIComponent("/navigator")}`}>Log in</Anchor>
-          )}
-        </Text>
+          </Text>
+        ) : (
+          <Text>There is no campus yet.</Text>
+        )}
       </Stack>
     );
   const route = routes?.[chosen];
@@ -157,7 +170,7 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
               description="Search a place, or click the map"
               searchable
               clearable
-              data={placeOptions(campus)}
+              data={options}
               value={start}
               onChange={setStart}
             />
@@ -166,7 +179,7 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
               description="Search a place, or click the map again"
               searchable
               clearable
-              data={placeOptions(campus)}
+              data={options}
               value={goal}
               onChange={setGoal}
             />

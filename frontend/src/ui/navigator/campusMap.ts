@@ -2,6 +2,8 @@
  * coordinates (y down), the place nearest a click, and colors by mode. */
 import type { Campus, Mode, Place } from "../../api/navigator";
 
+type Way = Campus["ways"][number];
+
 export type Point = [number, number];
 
 export interface Frame {
@@ -68,6 +70,21 @@ function inside([x, y]: Point, polygon: readonly (readonly [number, number])[]):
   return hit;
 }
 
+type Junction = Campus["junctions"][number];
+
+export function junctionsById(campus: Campus): Map<number, Junction> {
+  return new Map(campus.junctions.map((j) => [j.id, j]));
+}
+
+/** A way's polyline from its source to its target, bends included. */
+export function wayPolyline(junctions: ReadonlyMap<number, Junction>, way: Way): Point[] {
+  const at = (id: number): Point => {
+    const j = junctions.get(id)!;
+    return [j.x, j.y];
+  };
+  return [at(way.source), ...(way.points ?? []).map(([x, y]): Point => [x, y]), at(way.target)];
+}
+
 /** The place a click at `point` means: one whose outline holds it, else the one whose
  * entrance is nearest. */
 export function placeAt(campus: Campus, point: Point): Place | null {
@@ -75,7 +92,7 @@ export function placeAt(campus: Campus, point: Point): Place | null {
     (p) => (p.footprint?.length ?? 0) > 2 && inside(point, p.footprint!),
   );
   if (within !== undefined) return within;
-  const junctions = new Map(campus.junctions.map((j) => [j.id, j]));
+  const junctions = junctionsById(campus);
   let best: Place | null = null;
   let distance = Infinity;
   for (const place of campus.places) {

@@ -79,10 +79,15 @@ class PublicRequest(BaseModel):
 
 def _rate(services: Services) -> RateLimit:
     limit = services.cache.get(PUBLIC_RATE)
-    if limit is None:
-        limit = RateLimit(services.settings.public_rate, services.settings.public_burst)
-        services.cache[PUBLIC_RATE] = limit
-    return limit
+    if limit is None:  # two first calls at once: setdefault keeps one of their limits
+        made = RateLimit(services.settings.public_rate, services.settings.public_burst)
+        limit = services.cache.setdefault(PUBLIC_RATE, made)
+    found: RateLimit = limit
+    return found
+
+
+def _summary(info: campuses.CampusInfo) -> CampusSummary:
+    return CampusSummary(name=info.name, public=info.public, places=info.places, ways=info.ways)
 
 
 def _campus(services: Services, request: Request, name: str) -> Campus:
@@ -116,11 +121,7 @@ def list_campuses(request: Request, services: ServicesDep) -> list[CampusSummary
     caller = identify(services, request)
     with services.db.read() as session:
         infos = campuses.campus_infos(session)
-    return [
-        CampusSummary(name=i.name, public=i.public, places=i.places, ways=i.ways)
-        for i in infos
-        if caller is not None or i.public
-    ]
+    return [_summary(i) for i in infos if caller is not None or i.public]
 
 
 @router.get("/campuses/{name}", summary="A campus whole: its junctions, ways and places")
@@ -146,7 +147,7 @@ def set_public(
         if not campuses.set_public(session, name, body.public):
             raise not_found(f"no campus {name!r}")
         info = next(i for i in campuses.campus_infos(session) if i.name == name)
-    return CampusSummary(name=info.name, public=info.public, places=info.places, ways=info.ways)
+    return _summary(info)
 
 
 def _route_out(campus: Campus, route: Route, start: Place, goal: Place) -> RouteOut:
