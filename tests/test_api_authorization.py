@@ -470,6 +470,13 @@ EDIT_ROUTES = [
     ),
     Route(
         "GET",
+        f"{W}/snapshot",
+        Role.VIEWER,
+        200,
+        lambda c, t: c.get(f"{t.base}/snapshot", params={**SCENE, "width": 64, "height": 48}),
+    ),
+    Route(
+        "GET",
         f"{W}/scene/obstacle-path",
         Role.VIEWER,
         422,

@@ -917,6 +917,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/workspaces/{workspace_id}/snapshot": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A PNG of the scene (?env=&map=&path=&query= as /scene), drawn by the server's renderer; the same picture of the same files comes from a cache */
+        get: operations["snapshot_api_v1_workspaces__workspace_id__snapshot_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
@@ -5735,6 +5752,57 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["RoadmapNodeInfo"];
                 };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    snapshot_api_v1_workspaces__workspace_id__snapshot_get: {
+        parameters: {
+            query?: {
+                env?: string | null;
+                map?: string | null;
+                path?: string | null;
+                query?: string | null;
+                width?: number;
+                height?: number;
+                /** @description a preset view; none: the fit */
+                camera?: ("front" | "back" | "left" | "right" | "top" | "bottom" | "iso") | null;
+                /** @description the path frame shown */
+                frame?: number;
+                roadmap?: boolean;
+                ghosts?: boolean;
+            };
+            header?: never;
+            path: {
+                workspace_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/png": unknown;
+                };
+            };
+            /** @description unchanged */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Validation Error */
             422: {

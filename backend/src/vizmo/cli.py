@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from vizmo.commands import plan, remote, worker
+from vizmo.commands import plan, remote, snapshot, worker
 from vizmo.errors import FormatError
 
 EXIT_BAD_INPUT = 2
@@ -84,7 +84,7 @@ def _serve(args: argparse.Namespace) -> int:
     from vizmo.api.app import create_app
     from vizmo.api.settings import Settings
 
-    settings = Settings.from_environment(Path(args.data))
+    settings = Settings.from_environment(Path(args.data), render_at_start=True)
     uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
     return 0
 
@@ -125,6 +125,7 @@ def build_parser() -> _Parser:
     worker.register(commands)
     remote.register(commands)
     plan.register(commands)
+    snapshot.register(commands)
     return parser
 
 

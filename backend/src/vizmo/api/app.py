@@ -13,6 +13,7 @@ from fastapi import FastAPI
 
 from vizmo import __version__
 from vizmo.jobs.manager import JobManager
+from vizmo.render import RendererUnavailableError
 from vizmo.store import accounts
 from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
@@ -59,6 +60,11 @@ def start(services: Services) -> None:
         first = accounts.ensure_admin(session, services.settings.admin_password)
     if services.settings.seed_demos:
         seed_campus(services)
+    if services.settings.render_at_start:
+        try:
+            services.renderer().start()
+        except RendererUnavailableError as error:  # the rest of the app works without it
+            print(f"vizmo: no snapshots: {error}", file=sys.stderr, flush=True)
     if first is None:
         return
     if first.generated_password is not None:
@@ -79,6 +85,7 @@ def create_app(settings: Settings) -> FastAPI:
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
         await asyncio.to_thread(start, services)
         yield
+        await asyncio.to_thread(services.close_renderer)
         if services.jobs is not None:
             await asyncio.to_thread(services.jobs.close)
         services.db.dispose()

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from fastapi import Request, WebSocket
 
+from vizmo.render import Renderer
 from vizmo.store import events
 from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
@@ -63,6 +64,26 @@ class Services:
     """Per-process caches of loaded workspace content (see :mod:`vizmo.api.workspace_files`)."""
     jobs: JobManager | None = None
     """The planner jobs (:mod:`vizmo.jobs.manager`), set up by the app."""
+    _renderer: Renderer | None = None
+    _renderer_lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def renderer(self) -> Renderer:
+        """The snapshot renderer, made on first use (its Chromium starts with its first
+        picture, or at start-up when the settings say so)."""
+        with self._renderer_lock:
+            if self._renderer is None:
+                self._renderer = Renderer(
+                    self.settings.frontend,
+                    pages=self.settings.render_pages,
+                    max_waiting=self.settings.render_waiting,
+                )
+            return self._renderer
+
+    def close_renderer(self) -> None:
+        with self._renderer_lock:
+            if self._renderer is not None:
+                self._renderer.close()
+                self._renderer = None
 
     def publish(
         self, workspace_id: str, kind: str, actor: User | None, payload: dict[str, Any]

@@ -53,6 +53,13 @@ class Settings:
     """Calls a minute that one client may make to a public campus without a login."""
     public_burst: int = 20
     """Calls such a client may make at once before the rate holds them back."""
+    render_pages: int = 1
+    """Warm Chromium pages of the snapshot renderer (a second adds nothing on 2 cores)."""
+    render_waiting: int = 32
+    """Pictures that may wait for the renderer at once; beyond that, 503."""
+    render_at_start: bool = False
+    """Start the renderer's Chromium with the server (``vizmo serve`` does), not at the
+    first picture."""
 
     @property
     def url(self) -> str:

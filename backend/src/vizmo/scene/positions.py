@@ -11,8 +11,10 @@ from collections.abc import Mapping
 import numpy as np
 import numpy.typing as npt
 
+from vizmo.collision.world import body_name
 from vizmo.kinematics.forward import (
     KinematicTree,
+    environment_transforms,
     geometry_transforms,
     link_pose_transforms,
     recentring_offsets,
@@ -189,6 +191,30 @@ def path_poses(
         out[:, start : start + count] = matrix_poses(geometry_transforms(transforms, offsets))
         start += count
     return out
+
+
+def posed_bodies(
+    environment: Environment,
+    robots: Mapping[int, FloatArray],
+    moving: Mapping[int, FloatArray],
+) -> tuple[list[str], FloatArray]:
+    """The bodies of the robots (robot index -> (N, D)) and moving obstacles posed, named as
+    in the scene document, and their (N, B, 16) geometry matrices, column-major (three.js
+    order)."""
+    transforms = environment_transforms(environment, robots, moving)
+    obstacle_rows = environment.obstacle_indices
+    named = {row: f"robot/{k}" for k, row in enumerate(environment.robot_indices) if k in robots}
+    named |= {obstacle_rows[k]: f"obstacle/{k}" for k in moving}
+    names: list[str] = []
+    parts: list[np.ndarray] = []
+    for index, prefix in sorted(named.items()):
+        multibody = environment.multibodies[index]
+        offsets = recentring_offsets(multibody, environment.meshes)
+        parts.append(geometry_transforms(transforms[index], offsets))
+        names += [body_name(prefix, multibody, b) for b in range(len(multibody.bodies))]
+    matrices = np.concatenate(parts, axis=1)
+    columns = np.swapaxes(matrices, -1, -2).reshape(len(matrices), len(names), 16)
+    return names, columns
 
 
 def roadmap_buffer(environment: Environment, roadmap: Roadmap) -> bytes:

@@ -20,11 +20,10 @@ from vizmo.api.services import Services, get_services
 from vizmo.collision import check_batch, check_edges
 from vizmo.collision.clearance import clearance
 from vizmo.collision.local_planner import RESOLUTION
-from vizmo.collision.world import body_name
-from vizmo.kinematics.forward import environment_transforms, geometry_transforms, recentring_offsets
 from vizmo.model import Environment, MultiBody
 from vizmo.model.arrays import FloatArray
 from vizmo.model.dofs import dof_layout
+from vizmo.scene.positions import posed_bodies
 
 router = APIRouter(prefix="/workspaces/{workspace_id}/compute", tags=["compute"])
 ServicesDep = Annotated[Services, Depends(get_services)]
@@ -157,20 +156,8 @@ def kinematics(
 ) -> KinematicsResponse:
     env = _environment(services, access.workspace.id, body.env)
     environment = env.environment
-    robots, moving, size = _posed(environment, body)
-    transforms = environment_transforms(environment, robots, moving)
-    obstacle_rows = environment.obstacle_indices
-    named = {row: f"robot/{k}" for k, row in enumerate(environment.robot_indices) if k in robots}
-    named |= {obstacle_rows[k]: f"obstacle/{k}" for k in moving}
-    names: list[str] = []
-    parts: list[np.ndarray] = []
-    for index, prefix in sorted(named.items()):
-        multibody = environment.multibodies[index]
-        offsets = recentring_offsets(multibody, environment.meshes)
-        parts.append(geometry_transforms(transforms[index], offsets))
-        names += [body_name(prefix, multibody, b) for b in range(len(multibody.bodies))]
-    matrices = np.concatenate(parts, axis=1)
-    columns = np.swapaxes(matrices, -1, -2).reshape(size, len(names), 16)
+    robots, moving, _ = _posed(environment, body)
+    names, columns = posed_bodies(environment, robots, moving)
     return KinematicsResponse(bodies=names, matrices=columns.tolist())
 
 

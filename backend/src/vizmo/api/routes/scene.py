@@ -29,6 +29,13 @@ from vizmo.api.services import Services, get_services
 from vizmo.formats.registry import FileKind, kind_of
 from vizmo.model import Environment, MultiBody, QuerySet, Roadmap
 from vizmo.model import Path as RobotPath
+from vizmo.render import (
+    RendererBusyError,
+    RendererUnavailableError,
+    View,
+    scene_job,
+)
+from vizmo.render.job import MAX_SIDE, Camera
 from vizmo.scene import (
     MAX_FRAMES,
     PathValidity,
@@ -181,6 +188,7 @@ def _binary(
     *,
     keep: bool = True,
     misfit: str = "these files",
+    media_type: str = "application/octet-stream",
 ) -> Response:
     """The buffer with an ETag of its files' revisions; ``keep``: cached once built (not for
     the many small ones, such as one edge's frames, which would push the parsed files out
@@ -195,7 +203,7 @@ def _binary(
         data = scene.cached(kind, build) if keep else build()
     except ValueError as error:
         raise ApiError(422, "invalid", f"{misfit} does not fit the environment: {error}") from None
-    return Response(data, media_type="application/octet-stream", headers=headers)
+    return Response(data, media_type=media_type, headers=headers)
 
 
 def _load(services: Services, workspace_id: str, opened: Opened) -> _Scene:
@@ -344,6 +352,47 @@ def obstacle_path(
         frames=motion.frame_count,
         configs=[] if configs is None else configs.tolist(),
     )
+
+
+@router.get(
+    "/snapshot",
+    summary="A PNG of the scene (?env=&map=&path=&query= as /scene), drawn by the server's "
+    "renderer; the same picture of the same files comes from a cache",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}}}, 304: {"description": "unchanged"}},
+)
+def snapshot(
+    request: Request,
+    access: ViewerDep,
+    services: ServicesDep,
+    opened: OpenedDep,
+    *,
+    width: Annotated[int, Query(ge=1, le=MAX_SIDE)] = 1280,
+    height: Annotated[int, Query(ge=1, le=MAX_SIDE)] = 720,
+    camera: Annotated[Camera | None, Query(description="a preset view; none: the fit")] = None,
+    frame: Annotated[int, Query(ge=0, description="the path frame shown")] = 0,
+    roadmap: bool = True,
+    ghosts: bool = True,
+) -> Response:
+    scene = _load(services, access.workspace.id, opened)
+    view = View(width, height, camera, frame, roadmap=roadmap, ghosts=ghosts)
+
+    def draw() -> bytes:
+        job = scene_job(
+            scene.env.environment,
+            roadmap=scene.roadmap(),
+            path=scene.path(),
+            queries=scene.queries(),
+            view=view,
+        )
+        try:
+            return services.renderer().render(job)
+        except RendererBusyError as error:
+            raise ApiError(503, "busy", str(error), headers={"Retry-After": "1"}) from None
+        except RendererUnavailableError as error:
+            raise ApiError(503, "no_renderer", str(error)) from None
+
+    return _binary(request, scene, f"snapshot {view}", draw, media_type="image/png")
 
 
 def _required(opened: Opened, *names: str) -> None:

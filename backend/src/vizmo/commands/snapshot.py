@@ -1,0 +1,64 @@
+"""``vizmo snapshot``: a PNG of an environment with its query, roadmap and path, drawn by the
+same renderer as the server's (the web app's render page in headless Chromium)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import TypeVar
+
+from vizmo.errors import FormatError
+from vizmo.formats import query
+from vizmo.formats.registry import read_environment, read_path, read_roadmap
+from vizmo.formats.textio import write_bytes_atomic
+from vizmo.render import CAMERAS, Renderer, RendererUnavailableError, View, scene_job
+
+P = TypeVar("P", bound=argparse.ArgumentParser)
+
+
+def _size(text: str) -> tuple[int, int]:
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.isdigit() or not height.isdigit():
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, e.g. 1280x720, got {text!r}")
+    return int(width), int(height)
+
+
+def register(commands: argparse._SubParsersAction[P]) -> None:
+    """Add ``vizmo snapshot`` to the ``vizmo`` parser's subcommands."""
+    parser = commands.add_parser("snapshot", help="render a scene to a PNG")
+    parser.add_argument("env", metavar="ENV")
+    parser.add_argument("--query")
+    parser.add_argument("--map")
+    parser.add_argument("--path")
+    parser.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH")
+    parser.add_argument("--camera", choices=CAMERAS, help="a preset view (default: the fit)")
+    parser.add_argument("--frame", type=int, default=0, help="the path frame shown")
+    parser.add_argument("--out", required=True, metavar="FILE.png")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from vizmo.api.settings import Settings
+
+    environment = read_environment(args.env)
+    roadmap = read_roadmap(args.map, environment) if args.map else None
+    path = read_path(args.path, environment) if args.path else None
+    queries = query.read(args.query, environment=environment) if args.query else None
+    width, height = args.size
+    try:
+        view = View(width, height, camera=args.camera, frame=args.frame)
+        job = scene_job(environment, roadmap=roadmap, path=path, queries=queries, view=view)
+    except ValueError as error:
+        raise FormatError(str(error), file=args.path or args.map or args.env) from None
+    frontend = Settings.from_environment(Path(".")).frontend
+    try:
+        with Renderer(frontend) as renderer:
+            png = renderer.render(job)
+    except RendererUnavailableError as error:
+        print(f"vizmo snapshot: {error}", file=sys.stderr)
+        return 1
+    write_bytes_atomic(args.out, png)
+    print(json.dumps({"out": args.out, "width": width, "height": height, "bytes": len(png)}))
+    return 0

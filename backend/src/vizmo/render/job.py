@@ -1,0 +1,138 @@
+"""What one picture needs: the scene as the render page takes it (the document, and its
+buffers named by URLs that the renderer serves from memory), the environment (for the
+waypoint markers' kinematics), and how to frame and size it."""
+
+from __future__ import annotations
+
+import uuid
+from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
+
+from vizmo.model import Environment, Path, QuerySet, Roadmap
+from vizmo.scene import (
+    encode_mesh,
+    encode_roadmap_configs,
+    path_buffer,
+    roadmap_buffer,
+    roadmap_intermediates_buffer,
+    scene_document,
+)
+from vizmo.scene.roadmap_index import RoadmapIndex
+
+Camera = Literal["front", "back", "left", "right", "top", "bottom", "iso"]
+"""The camera presets of the render page."""
+CAMERAS: tuple[str, ...] = get_args(Camera)
+MAX_SIDE = 8192
+"""The largest width or height the render page draws."""
+
+
+@dataclass(frozen=True)
+class View:
+    """How a picture is framed: its size in pixels, the camera preset (None: the scene's
+    fit), the path frame shown, and what is drawn."""
+
+    width: int = 1280
+    height: int = 720
+    camera: Camera | None = None
+    frame: int = 0
+    roadmap: bool = True
+    ghosts: bool = True
+    labels: bool = True
+    grid: bool = True
+
+    def __post_init__(self) -> None:
+        if not (1 <= self.width <= MAX_SIDE and 1 <= self.height <= MAX_SIDE):
+            raise ValueError(f"a picture is 1 to {MAX_SIDE} pixels a side")
+        if self.camera is not None and self.camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {', '.join(CAMERAS)}")
+        if self.frame < 0:
+            raise ValueError("the frame is a number from 0")
+
+
+@dataclass(frozen=True)
+class RenderJob:
+    environment: Environment
+    document: dict[str, Any]
+    blobs: dict[str, bytes]
+    """Buffer name -> bytes; the document's buffers name them as ``/blob/{id}/{name}``."""
+    buffers: dict[str, Any]
+    view: View
+    id: str = field(default_factory=lambda: uuid.uuid4().hex)
+
+    def url(self, name: str) -> str:
+        return f"/blob/{self.id}/{name}"
+
+    def request(self) -> dict[str, Any]:
+        """The render page's request (``window.__vizmoRender``): the scene given whole; the
+        job's id stands for the workspace, so that the markers' kinematics calls name it."""
+        buffers = {
+            "meshes": {key: self.url(name) for key, name in self.buffers["meshes"].items()},
+            **{
+                k: (None if v is None else self.url(v))
+                for k, v in self.buffers.items()
+                if k != "meshes"
+            },
+        }
+        view = self.view
+        request: dict[str, Any] = {
+            "workspace": self.id,
+            "scene": {"document": self.document, "buffers": buffers, "files": {"env": "scene"}},
+            "width": view.width,
+            "height": view.height,
+            "frame": view.frame,
+            "roadmap": view.roadmap,
+            "ghosts": view.ghosts,
+            "labels": view.labels,
+            "grid": view.grid,
+        }
+        if view.camera is not None:
+            request["camera"] = view.camera
+        return request
+
+
+def scene_job(
+    environment: Environment,
+    *,
+    roadmap: Roadmap | None = None,
+    path: Path | None = None,
+    queries: QuerySet | None = None,
+    view: View | None = None,
+) -> RenderJob:
+    """The job of drawing an environment with what is shown over it (the same document and
+    buffers the scene routes serve); a ValueError when they do not fit together."""
+    try:
+        document = scene_document(environment, queries=queries, roadmap=roadmap, path=path)
+    except KeyError as error:
+        raise ValueError(f"these files do not fit together: {error}") from None
+    blobs: dict[str, bytes] = {}
+    meshes: dict[str, str] = {}
+    for k, mesh in enumerate(document.meshes):
+        meshes[mesh.key] = f"mesh{k}"
+        blobs[f"mesh{k}"] = encode_mesh(environment.meshes[mesh.key])
+    buffers: dict[str, Any] = {
+        "meshes": meshes,
+        "roadmap": None,
+        "roadmap_configs": None,
+        "roadmap_intermediates": None,
+        "path": None,
+    }
+    if roadmap is not None:
+        blobs["roadmap"] = roadmap_buffer(environment, roadmap)
+        blobs["roadmap_configs"] = encode_roadmap_configs(roadmap.configs, roadmap.ids)
+        buffers |= {"roadmap": "roadmap", "roadmap_configs": "roadmap_configs"}
+        if len(roadmap.intermediates):
+            index = RoadmapIndex.of(roadmap)
+            blobs["roadmap_intermediates"] = roadmap_intermediates_buffer(
+                environment, roadmap, index
+            )
+            buffers["roadmap_intermediates"] = "roadmap_intermediates"
+    if path is not None:
+        blobs["path"] = path_buffer(environment, path)
+        buffers["path"] = "path"
+    return RenderJob(
+        environment=environment,
+        document=document.model_dump(mode="json"),
+        blobs=blobs,
+        buffers=buffers,
+        view=view or View(),
+    )

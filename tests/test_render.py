@@ -1,0 +1,163 @@
+"""The server-side renderer: real PNGs of real scenes from the web app's render page in
+Debian's Chromium (llvmpipe), many at once, a bounded queue, a browser killed and back, and
+the requests its pages make answered in-process."""
+
+from __future__ import annotations
+
+import io
+import json
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from vizmo.api.settings import SOURCE_FRONTEND
+from vizmo.demo.scenes import crossing, narrow, write_demo
+from vizmo.render import (
+    Renderer,
+    RendererBusyError,
+    RendererUnavailableError,
+    View,
+    scene_job,
+)
+from vizmo.render.site import answer
+
+ROBOT = np.array([255, 140, 0])
+"""The narrow demo's robot colour (1, 0.55, 0), lit."""
+
+
+@pytest.fixture(scope="module")
+def renderer() -> Iterator[Renderer]:
+    with Renderer(SOURCE_FRONTEND, max_waiting=32) as started:
+        yield started
+
+
+def picture(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def orange(pixels: np.ndarray) -> int:
+    """Pixels of the robot's hue: red high, green about half of it, blue low."""
+    r, g, b = (pixels[..., k].astype(float) for k in range(3))
+    return int(((r > 120) & (g > 0.35 * r) & (g < 0.75 * r) & (b < 0.3 * r)).sum())
+
+
+def test_a_scene_is_drawn_as_a_real_picture(renderer: Renderer) -> None:
+    demo = narrow()
+    job = scene_job(demo.environment, queries=demo.queries, view=View(640, 360, camera="iso"))
+    pixels = picture(renderer.render(job))
+    assert pixels.shape == (360, 640, 3)
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # not a blank canvas
+    # The query's markers: the robot drawn at its start and at its goal, in its colour; without
+    # the query it stands at rest, hidden between the plates.
+    bare = picture(renderer.render(scene_job(demo.environment, view=job.view)))
+    assert orange(pixels) > 30 and orange(pixels) > 3 * orange(bare)
+
+
+def test_twenty_pictures_at_once_all_come(renderer: Renderer) -> None:
+    demo = crossing()
+    jobs = [
+        scene_job(demo.environment, path=demo.path, view=View(320, 180, frame=k * 5))
+        for k in range(20)
+    ]
+    with ThreadPoolExecutor(20) as pool:
+        pngs = list(pool.map(renderer.render, jobs))
+    assert all(picture(png).shape == (180, 320, 3) for png in pngs)
+    assert len({png for png in pngs}) > 1  # the door moved between the frames
+
+
+def test_beyond_the_queue_a_picture_is_refused() -> None:
+    demo = narrow()
+    job = scene_job(demo.environment, view=View(320, 180))
+    with Renderer(SOURCE_FRONTEND, max_waiting=2) as small:
+        small.render(job)  # warm
+        barrier = threading.Barrier(6)
+        outcomes: list[str] = []
+
+        def one() -> None:
+            barrier.wait()
+            try:
+                small.render(job)
+                outcomes.append("drawn")
+            except RendererBusyError:
+                outcomes.append("busy")
+
+        threads = [threading.Thread(target=one) for _ in range(6)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    assert outcomes.count("drawn") >= 1 and outcomes.count("busy") >= 1
+
+
+def test_a_killed_browser_is_started_again(renderer: Renderer) -> None:
+    demo = narrow()
+    job = scene_job(demo.environment, view=View(320, 180))
+    renderer.render(job)
+    before = renderer.restarts
+    killed = subprocess.run(["pkill", "-9", "-f", f"vizmo-renderer={renderer.marker}"], check=False)
+    assert killed.returncode == 0, "no Chromium of this renderer was running"
+    assert picture(renderer.render(job)).shape == (180, 320, 3)
+    assert renderer.restarts == before + 1
+
+
+def test_what_cannot_draw_says_so(tmp_path: Path) -> None:
+    job = scene_job(narrow().environment, view=View(64, 48))
+    with pytest.raises(RendererUnavailableError, match="not built"):
+        Renderer(tmp_path).render(job)
+    with pytest.raises(RendererUnavailableError, match="Chromium did not start"):
+        Renderer(SOURCE_FRONTEND, chromium=tmp_path / "no-chromium").render(job)
+    with pytest.raises(ValueError, match="1 to 8192 pixels"):
+        View(0, 10)
+    with pytest.raises(ValueError, match="camera must be one of"):
+        View(camera="sideways")  # type: ignore[arg-type]
+
+
+def test_the_pages_requests_are_answered_in_process() -> None:
+    demo = narrow()
+    job = scene_job(demo.environment, queries=demo.queries)
+    jobs = {job.id: job}
+    page = answer("GET", "/render", b"", jobs, SOURCE_FRONTEND)
+    assert page.status == 200 and b"<html" in page.body.lower()
+    assert answer("GET", "/assets/../render.html", b"", jobs, SOURCE_FRONTEND).status == 404
+    blob = answer("GET", f"/blob/{job.id}/mesh0", b"", jobs, SOURCE_FRONTEND)
+    assert blob.status == 200 and blob.body == job.blobs["mesh0"]
+    assert answer("GET", "/blob/nope/mesh0", b"", jobs, SOURCE_FRONTEND).status == 404
+    url = f"/api/v1/workspaces/{job.id}/compute/kinematics"
+    posed = answer(
+        "POST", url, json.dumps({"robots": {"0": [[0.0] * 6]}}).encode(), jobs, SOURCE_FRONTEND
+    )
+    assert posed.status == 200 and json.loads(posed.body)["bodies"] == ["robot/0"]
+    bad = answer("POST", url, b'{"robots": {"0": [[1, 2]]}}', jobs, SOURCE_FRONTEND)
+    assert bad.status == 422
+
+
+def test_vizmo_snapshot_writes_a_png(tmp_path: Path) -> None:
+    write_demo(crossing(), tmp_path)
+    folder = tmp_path / "crossing"
+    out = tmp_path / "crossing.png"
+    command = [sys.executable, "-m", "vizmo.cli", "snapshot", str(folder / "crossing.env")]
+    command += ["--path", str(folder / "crossing.path"), "--query", str(folder / "crossing.query")]
+    done = subprocess.run(
+        [*command, "--size", "400x300", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["bytes"] == out.stat().st_size
+    assert picture(out.read_bytes()).shape == (300, 400, 3)
+    wrong = subprocess.run(
+        [*command, "--size", "400", "--out", str(out)], capture_output=True, text=True, check=False
+    )
+    assert wrong.returncode == 2 and "expected WIDTHxHEIGHT" in wrong.stderr
+    misfit = subprocess.run(
+        [*command, "--frame", "-1", "--out", str(out)], capture_output=True, text=True, check=False
+    )
+    assert misfit.returncode == 2 and "the frame is a number from 0" in misfit.stderr
