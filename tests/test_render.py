@@ -4,6 +4,8 @@ the requests its pages make answered in-process."""
 
 from __future__ import annotations
 
+import asyncio
+import dataclasses
 import io
 import json
 import subprocess
@@ -26,6 +28,7 @@ from vizmo.render import (
     View,
     scene_job,
 )
+from vizmo.render.cache import PictureCache
 from vizmo.render.site import answer
 
 ROBOT = np.array([255, 140, 0])
@@ -96,6 +99,22 @@ def test_beyond_the_queue_a_picture_is_refused() -> None:
     assert outcomes.count("drawn") >= 1 and outcomes.count("busy") >= 1
 
 
+def test_a_scene_the_page_cannot_draw_fails_alone(renderer: Renderer) -> None:
+    demo = narrow()
+    good = scene_job(demo.environment, view=View(64, 48))
+    broken = dataclasses.replace(good, blobs={})  # its buffers are not there: 404s
+    with pytest.raises(RendererUnavailableError, match="the picture failed"):
+        renderer.render(broken)
+    restarts = renderer.restarts
+    assert picture(renderer.render(good)).shape == (48, 64, 3)  # the same page, still warm
+    assert renderer.restarts == restarts
+
+
+def test_a_picture_is_awaited_on_the_callers_loop(renderer: Renderer) -> None:
+    job = scene_job(narrow().environment, view=View(64, 48))
+    assert picture(asyncio.run(renderer.render_async(job))).shape == (48, 64, 3)
+
+
 def test_a_killed_browser_is_started_again(renderer: Renderer) -> None:
     demo = narrow()
     job = scene_job(demo.environment, view=View(320, 180))
@@ -109,10 +128,17 @@ def test_a_killed_browser_is_started_again(renderer: Renderer) -> None:
 
 def test_what_cannot_draw_says_so(tmp_path: Path) -> None:
     job = scene_job(narrow().environment, view=View(64, 48))
-    with pytest.raises(RendererUnavailableError, match="not built"):
-        Renderer(tmp_path).render(job)
-    with pytest.raises(RendererUnavailableError, match="Chromium did not start"):
-        Renderer(SOURCE_FRONTEND, chromium=tmp_path / "no-chromium").render(job)
+    unbuilt, missing = Renderer(tmp_path), Renderer(SOURCE_FRONTEND, chromium=tmp_path / "none")
+    try:
+        with pytest.raises(RendererUnavailableError, match="not built"):
+            unbuilt.render(job)
+        with pytest.raises(RendererUnavailableError, match="Chromium did not start"):
+            missing.render(job)
+    finally:
+        unbuilt.close()
+        missing.close()
+    with pytest.raises(RendererUnavailableError, match="closed"):
+        missing.render(job)
     with pytest.raises(ValueError, match="1 to 8192 pixels"):
         View(0, 10)
     with pytest.raises(ValueError, match="camera must be one of"):
@@ -161,3 +187,14 @@ def test_vizmo_snapshot_writes_a_png(tmp_path: Path) -> None:
         [*command, "--frame", "-1", "--out", str(out)], capture_output=True, text=True, check=False
     )
     assert misfit.returncode == 2 and "the frame is a number from 0" in misfit.stderr
+
+
+def test_the_picture_cache_keeps_the_most_recent_within_its_budget() -> None:
+    cache = PictureCache(max_bytes=10)
+    cache.put("a", b"aaaa")
+    cache.put("b", b"bbbb")
+    assert cache.get("a") == b"aaaa"  # now the most recent
+    cache.put("c", b"cccc")  # 12 bytes: the least recent, "b", goes
+    assert (cache.get("a"), cache.get("b"), cache.get("c")) == (b"aaaa", None, b"cccc")
+    cache.put("huge", b"x" * 11)
+    assert cache.get("huge") is None and cache.get("c") == b"cccc"

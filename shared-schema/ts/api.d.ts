@@ -924,7 +924,10 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** A PNG of the scene (?env=&map=&path=&query= as /scene), drawn by the server's renderer; the same picture of the same files comes from a cache */
+        /**
+         * A PNG of the scene (?env=&map=&path=&query= as /scene), drawn by the server's renderer; the same picture of the same files comes from a cache
+         * @description Async, so that a request waiting for its picture holds no worker thread.
+         */
         get: operations["snapshot_api_v1_workspaces__workspace_id__snapshot_get"];
         put?: never;
         post?: never;

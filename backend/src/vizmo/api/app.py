@@ -85,7 +85,7 @@ def create_app(settings: Settings) -> FastAPI:
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
         await asyncio.to_thread(start, services)
         yield
-        await asyncio.to_thread(services.close_renderer)
+        await asyncio.to_thread(services.close_renderer)  # never raises: Chromium just stops
         if services.jobs is not None:
             await asyncio.to_thread(services.jobs.close)
         services.db.dispose()

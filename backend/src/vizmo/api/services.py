@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 from fastapi import Request, WebSocket
 
 from vizmo.render import Renderer
+from vizmo.render.cache import PictureCache
 from vizmo.store import events
 from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
@@ -64,6 +65,8 @@ class Services:
     """Per-process caches of loaded workspace content (see :mod:`vizmo.api.workspace_files`)."""
     jobs: JobManager | None = None
     """The planner jobs (:mod:`vizmo.jobs.manager`), set up by the app."""
+    pictures: PictureCache = field(default_factory=PictureCache)
+    """The snapshots drawn lately (see :mod:`vizmo.render.cache`)."""
     _renderer: Renderer | None = None
     _renderer_lock: threading.Lock = field(default_factory=threading.Lock)
 

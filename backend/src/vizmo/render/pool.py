@@ -1,11 +1,16 @@
 """The renderer: headless Chromium pages kept warm on the web app's render page, drawing one
 job each at a time.
 
-Playwright's asyncio API runs on a thread of its own (its event loop), so that any thread,
-a FastAPI worker or a command, can hand it a job and wait. The queue is bounded: beyond
-``max_waiting`` jobs at once a new one is refused (:class:`RendererBusyError`) rather than kept
-waiting. A page that crashes is replaced, and a browser that dies is started again, for the
-next job; the job that met the failure is tried once more on the new page or browser.
+Playwright's asyncio API runs on a thread of its own (its event loop), so that any thread or
+event loop can hand it a job: :meth:`Renderer.render` waits for the PNG,
+:meth:`Renderer.render_async` awaits it. The queue is bounded: beyond ``max_waiting`` jobs at
+once a new one is refused (:class:`RendererBusyError`) rather than kept waiting.
+
+Pages are taken from the warm ones or opened when none is left, by the job that needs one,
+so a failure to open one is that job's error and never shrinks the pool. A page whose
+picture failed in the page's own code (a scene it could not draw) stays; one that crashed,
+or whose browser died, is dropped, the browser is started again when it died, and the job is
+tried once more on a new page.
 """
 
 from __future__ import annotations
@@ -16,9 +21,9 @@ import contextlib
 import dataclasses
 import threading
 import uuid
-from concurrent.futures import TimeoutError as FutureTimeout
+from collections.abc import Coroutine, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from playwright.async_api import Browser, Error, Page, Playwright, Route, async_playwright
 
@@ -26,8 +31,11 @@ from vizmo.render.chromium import CHROMIUM, Backend, chromium_args
 from vizmo.render.job import RenderJob
 from vizmo.render.site import ORIGIN, answer
 
-READY = "() => document.body.dataset.state === 'ready' || document.body.dataset.state === 'drawn'"
+READY = "() => ['ready', 'drawn'].includes(document.body.dataset.state)"
 PNG = "data:image/png;base64,"
+PAGE_TIMEOUT_MS = 30_000
+"""How long a new page may take to reach the render page's "ready"."""
+T = TypeVar("T")
 
 
 class RendererBusyError(RuntimeError):
@@ -35,7 +43,12 @@ class RendererBusyError(RuntimeError):
 
 
 class RendererUnavailableError(RuntimeError):
-    """The renderer cannot draw: no Chromium, no built web app, or a picture that failed."""
+    """The renderer cannot draw: no Chromium, no built web app, closed, or a picture that
+    failed."""
+
+
+class _CrashedError(Exception):
+    """A page crashed or its browser died under a job (the job may be tried again)."""
 
 
 class Renderer:
@@ -53,42 +66,47 @@ class Renderer:
         self.timeout, self.chromium = timeout, chromium
         self.marker = uuid.uuid4().hex
         """Named in Chromium's command line (see :func:`chromium_args`)."""
-        self._slots = threading.BoundedSemaphore(max_waiting)
-        self._jobs: dict[str, RenderJob] = {}
-        self._loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self._loop.run_forever, daemon=True)
-        self._lock = threading.Lock()
-        self._started = False
-        self._playwright: Playwright | None = None
-        self._browser: Browser | None = None
-        self._idle: asyncio.Queue[Page] = asyncio.Queue()
-        self._restarting = asyncio.Lock()
         self.restarts = 0
         """How many times the browser was started again after it died."""
+        self._slots = threading.BoundedSemaphore(max_waiting)
+        self._state = threading.Lock()
+        self._closed = False
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._thread: threading.Thread | None = None
+        # Used on the loop's thread only (asyncio objects bind to the loop on first use).
+        self._jobs: dict[str, RenderJob] = {}
+        self._drawing = asyncio.Semaphore(pages)
+        self._spare: list[Page] = []
+        self._crashed: set[Page] = set()
+        self._launching = asyncio.Lock()
+        self._playwright: Playwright | None = None
+        self._browser: Browser | None = None
+        self._background: set[asyncio.Task[None]] = set()
+        """Pages being closed after a timeout (kept, so that they are not collected)."""
 
     # -- life -------------------------------------------------------------------------
 
     def start(self) -> None:
-        """Start Chromium and its pages (a RendererUnavailableError when it cannot)."""
-        with self._lock:
-            if self._started:
-                return
-            if not (self.frontend / "render.html").is_file():
-                raise RendererUnavailableError(
-                    f"the web app is not built: no {self.frontend}/render.html"
-                )
-            if not self._thread.is_alive():
-                self._thread.start()
-            self._call(self._launch())
-            self._started = True
+        """Chromium and its warm pages started now rather than at the first picture; a
+        RendererUnavailableError when they cannot be."""
+        self._run(self._warm())
 
     def close(self) -> None:
-        with self._lock:
-            if self._thread.is_alive():
-                self._call(self._shutdown())
-                self._loop.call_soon_threadsafe(self._loop.stop)
-                self._thread.join(timeout=10)
-            self._started = False
+        """Chromium stopped; later pictures are refused. Safe to call more than once."""
+        with self._state:
+            loop, thread = self._loop, self._thread
+            self._closed = True
+        if loop is None or thread is None:
+            return
+        try:
+            future = asyncio.run_coroutine_threadsafe(self._shutdown(), loop)
+            with contextlib.suppress(Exception):  # what is left dies with the process
+                future.result(self.timeout)
+        finally:
+            loop.call_soon_threadsafe(loop.stop)
+            thread.join(timeout=10)
+            if not thread.is_alive():
+                loop.close()
 
     def __enter__(self) -> Renderer:
         self.start()
@@ -97,37 +115,74 @@ class Renderer:
     def __exit__(self, *_: object) -> None:
         self.close()
 
-    def _call(self, coroutine: Any) -> Any:
-        future = asyncio.run_coroutine_threadsafe(coroutine, self._loop)
+    def _loop_running(self) -> asyncio.AbstractEventLoop:
+        with self._state:
+            if self._closed:
+                raise RendererUnavailableError("the renderer is closed")
+            if not (self.frontend / "render.html").is_file():
+                missing = self.frontend / "render.html"
+                raise RendererUnavailableError(f"the web app is not built: no {missing}")
+            if self._loop is None:
+                self._loop = asyncio.new_event_loop()
+                self._thread = threading.Thread(
+                    target=self._loop.run_forever, name="vizmo-render", daemon=True
+                )
+                self._thread.start()
+            return self._loop
+
+    def _run(self, coroutine: Coroutine[Any, Any, T]) -> T:
+        try:
+            loop = self._loop_running()
+        except RendererUnavailableError:
+            coroutine.close()
+            raise
+        future = asyncio.run_coroutine_threadsafe(coroutine, loop)
         try:
             return future.result(self.timeout)
-        except FutureTimeout:
+        except TimeoutError:
             future.cancel()
             raise RendererUnavailableError(f"no picture within {self.timeout:g} s") from None
 
-    async def _launch(self) -> None:
-        await self._start_browser()
-        for _ in range(self.pages):
-            self._idle.put_nowait(await self._open_page())
+    async def _warm(self) -> None:
+        async with self._drawing:
+            while len(self._spare) < self.pages:
+                self._spare.append(await self._new_page())
 
-    async def _start_browser(self) -> None:
-        if self._playwright is None:
-            self._playwright = await async_playwright().start()
+    async def _browser_up(self) -> Browser:
+        """The browser, started (again, if it died)."""
+        async with self._launching:
+            if self._closed:  # a picture that was drawing when close() came
+                raise RendererUnavailableError("the renderer is closed")
+            if self._browser is not None and self._browser.is_connected():
+                return self._browser
+            if self._browser is not None:
+                self.restarts += 1
+                self._spare.clear()  # they died with it
+            try:
+                if self._playwright is None:
+                    self._playwright = await async_playwright().start()
+                self._browser = await self._playwright.chromium.launch(
+                    executable_path=str(self.chromium),
+                    args=chromium_args(self.backend, self.marker),
+                    headless=True,
+                )
+            except Error as error:
+                raise RendererUnavailableError(f"Chromium did not start: {error.message}") from None
+            return self._browser
+
+    async def _new_page(self) -> Page:
+        browser = await self._browser_up()
+        page = await browser.new_page()
         try:
-            self._browser = await self._playwright.chromium.launch(
-                executable_path=str(self.chromium),
-                args=chromium_args(self.backend, self.marker),
-                headless=True,
-            )
+            page.on("crash", self._crashed.add)
+            await page.route(f"{ORIGIN}/**", self._serve)
+            await page.goto(f"{ORIGIN}/render", timeout=PAGE_TIMEOUT_MS)
+            await page.wait_for_function(READY, timeout=PAGE_TIMEOUT_MS)
         except Error as error:
-            raise RendererUnavailableError(f"Chromium did not start: {error.message}") from None
-
-    async def _open_page(self) -> Page:
-        assert self._browser is not None
-        page = await self._browser.new_page()
-        await page.route(f"{ORIGIN}/**", self._serve)
-        await page.goto(f"{ORIGIN}/render")
-        await page.wait_for_function(READY)
+            await _closed(page)
+            raise RendererUnavailableError(
+                f"the render page did not open: {error.message}"
+            ) from None
         return page
 
     async def _shutdown(self) -> None:
@@ -136,67 +191,88 @@ class Renderer:
                 await self._browser.close()
             self._browser = None
         if self._playwright is not None:
-            await self._playwright.stop()
+            with contextlib.suppress(Error):
+                await self._playwright.stop()
             self._playwright = None
 
     async def _serve(self, route: Route) -> None:
         request = route.request
         path = request.url.removeprefix(ORIGIN).split("?", 1)[0]
-        found = answer(
-            request.method, path, request.post_data_buffer or b"", self._jobs, self.frontend
-        )
+        body = request.post_data_buffer or b""
+        found = answer(request.method, path, body, self._jobs, self.frontend)
         await route.fulfill(status=found.status, content_type=found.content_type, body=found.body)
 
     # -- pictures ---------------------------------------------------------------------
 
     def render(self, job: RenderJob) -> bytes:
-        """The PNG of a job, from any thread; RendererBusyError when too many wait already."""
+        """The PNG of a job, waited for on this thread."""
+        with self._slot():
+            return _png(self._run(self._draw(job)))
+
+    async def render_async(self, job: RenderJob) -> bytes:
+        """The PNG of a job, awaited on the caller's event loop (no thread of it blocked)."""
+        with self._slot():
+            loop = self._loop_running()
+            future = asyncio.run_coroutine_threadsafe(self._draw(job), loop)
+            try:
+                data_url = await asyncio.wait_for(asyncio.wrap_future(future), self.timeout)
+            except TimeoutError:
+                future.cancel()
+                raise RendererUnavailableError(f"no picture within {self.timeout:g} s") from None
+            return _png(data_url)
+
+    @contextlib.contextmanager
+    def _slot(self) -> Iterator[None]:
         if not self._slots.acquire(blocking=False):
             raise RendererBusyError("too many pictures are waiting: try again shortly")
         try:
-            self.start()
-            data_url: str = self._call(self._draw(job))
+            yield
         finally:
             self._slots.release()
-        if not data_url.startswith(PNG):
-            raise RendererUnavailableError("the render page gave no PNG")
-        return base64.b64decode(data_url.removeprefix(PNG))
 
     async def _draw(self, asked: RenderJob) -> str:
         job = dataclasses.replace(asked, id=uuid.uuid4().hex)  # one job drawn twice at once
         self._jobs[job.id] = job
         try:
-            try:
-                return await self._on_a_page(job)
-            except Error:  # its page or the browser died under it: once more, on a new page
-                return await self._on_a_page(job)
-        except Error as error:
-            raise RendererUnavailableError(f"the picture failed: {error.message}") from None
+            async with self._drawing:
+                try:
+                    return await self._on_a_page(job)
+                except _CrashedError:  # once more, on a new page (in a new browser if it died)
+                    try:
+                        return await self._on_a_page(job)
+                    except _CrashedError as crash:
+                        raise RendererUnavailableError(f"the picture failed: {crash}") from None
         finally:
             del self._jobs[job.id]
 
     async def _on_a_page(self, job: RenderJob) -> str:
-        page = await self._idle.get()
+        page = self._spare.pop() if self._spare else await self._new_page()
         try:
             result: str = await page.evaluate("r => window.__vizmoRender(r)", job.request())
-        except Error:
-            await self._replace(page)
+        except Error as error:
+            if page in self._crashed or page.is_closed() or not _connected(self._browser):
+                self._crashed.discard(page)
+                await _closed(page)
+                raise _CrashedError(error.message) from None
+            self._spare.append(page)  # the scene failed, not the page
+            raise RendererUnavailableError(f"the picture failed: {error.message}") from None
+        except asyncio.CancelledError:  # timed out: the page may hang, it is not kept
+            closing = asyncio.get_running_loop().create_task(_closed(page))
+            self._background.add(closing)
+            closing.add_done_callback(self._background.discard)
             raise
-        except asyncio.CancelledError:  # timed out: the page may hang, a new one comes
-            self._loop.create_task(self._replace(page))
-            raise
-        self._idle.put_nowait(page)
+        self._spare.append(page)
         return result
 
-    async def _replace(self, page: Page) -> None:
-        """A new page in the pool in place of one that failed, the browser started again
-        first when it died."""
-        await _closed(page)
-        async with self._restarting:
-            if self._browser is None or not self._browser.is_connected():
-                self.restarts += 1
-                await self._start_browser()
-        self._idle.put_nowait(await self._open_page())
+
+def _connected(browser: Browser | None) -> bool:
+    return browser is not None and browser.is_connected()
+
+
+def _png(data_url: str) -> bytes:
+    if not data_url.startswith(PNG):
+        raise RendererUnavailableError("the render page gave no PNG")
+    return base64.b64decode(data_url.removeprefix(PNG))
 
 
 async def _closed(page: Page) -> None:

@@ -1,7 +1,7 @@
 """What the render pages' requests get, answered in-process (the pages load a made-up origin
 that never reaches the network): the web app's render page and assets from its build, each
-job's buffers from memory, and the kinematics of a job's waypoints (the markers), computed
-as the compute route computes them."""
+job's buffers from memory, and the kinematics of a job's waypoints (the markers), by the
+same function as the compute route's."""
 
 from __future__ import annotations
 
@@ -36,14 +36,17 @@ def _not_found(what: str) -> Answer:
 
 
 def _kinematics(job: RenderJob, body: bytes) -> Answer:
+    count = len(job.environment.robots)
     try:
         asked = json.loads(body)
         robots = {
             int(k): np.asarray(rows, np.float64).reshape(len(rows), -1)
             for k, rows in asked["robots"].items()
         }
+        if not robots or any(not 0 <= k < count for k in robots):
+            raise ValueError(f"robots are numbered 0 to {count - 1}")
         names, matrices = posed_bodies(job.environment, robots, {})
-    except (ValueError, KeyError, TypeError) as error:
+    except (ValueError, KeyError, TypeError, AttributeError) as error:
         return _json(422, {"error": "invalid", "message": str(error)})
     return _json(200, {"bodies": names, "matrices": matrices.tolist()})
 

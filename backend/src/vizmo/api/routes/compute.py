@@ -136,13 +136,13 @@ def _matrix(
 
 def _posed(
     environment: Environment, body: Configurations
-) -> tuple[dict[int, FloatArray], dict[int, FloatArray], int]:
-    """The validated robot and moving-obstacle configurations of a request, and their N."""
+) -> tuple[dict[int, FloatArray], dict[int, FloatArray]]:
+    """The validated robot and moving-obstacle configurations of a request."""
     robots, size = _matrix(environment, body.robots, obstacles=False, where="robots")
     if not body.obstacles:
-        return robots, {}, size
+        return robots, {}
     moving, _ = _matrix(environment, body.obstacles, obstacles=True, where="obstacles", size=size)
-    return robots, moving, size
+    return robots, moving
 
 
 def _environment(services: Services, workspace_id: str, env: str) -> loaded.LoadedEnvironment:
@@ -156,7 +156,7 @@ def kinematics(
 ) -> KinematicsResponse:
     env = _environment(services, access.workspace.id, body.env)
     environment = env.environment
-    robots, moving, _ = _posed(environment, body)
+    robots, moving = _posed(environment, body)
     names, columns = posed_bodies(environment, robots, moving)
     return KinematicsResponse(bodies=names, matrices=columns.tolist())
 
@@ -166,7 +166,7 @@ def collision(
     body: CollisionRequest, access: ViewerDep, services: ServicesDep
 ) -> CollisionResponse:
     env = drafts.overlaid(_environment(services, access.workspace.id, body.env), body.multibodies)
-    robots, moving, _size = _posed(env.environment, body)
+    robots, moving = _posed(env.environment, body)
     with env.lock:
         result = check_batch(env.world, robots, moving, names=body.names)
     return CollisionResponse(valid=result.valid.tolist(), collisions=result.collisions)
@@ -192,7 +192,7 @@ def clearance_of(
     body: OverlaidConfigurations, access: ViewerDep, services: ServicesDep
 ) -> ClearanceResponse:
     env = drafts.overlaid(_environment(services, access.workspace.id, body.env), body.multibodies)
-    robots, moving, _size = _posed(env.environment, body)
+    robots, moving = _posed(env.environment, body)
     with env.lock:
         result = clearance(env.world, robots, moving)
     finite = np.isfinite(result.distance)

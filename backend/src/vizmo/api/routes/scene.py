@@ -11,6 +11,7 @@ revalidates them with ``If-None-Match`` and gets 304 while nothing changed."""
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import json
 from collections.abc import Callable
@@ -32,6 +33,7 @@ from vizmo.model import Path as RobotPath
 from vizmo.render import (
     RendererBusyError,
     RendererUnavailableError,
+    RenderJob,
     View,
     scene_job,
 )
@@ -180,6 +182,14 @@ def _buffer_url(workspace_id: str, kind: str, files: SceneFiles, *names: str, **
     return f"/api/v1/workspaces/{workspace_id}/buffers/{kind}?{urlencode(params)}"
 
 
+def _etag(scene: _Scene, kind: str) -> tuple[str, dict[str, str]]:
+    """The ETag of what ``kind`` makes of the scene's files at their revisions, and the
+    headers of a response that carries it."""
+    names = json.dumps([kind, scene.version, scene.files.model_dump()], sort_keys=True)
+    etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
+    return etag, {"ETag": etag, "Cache-Control": "private, no-cache"}
+
+
 def _binary(
     request: Request,
     scene: _Scene,
@@ -188,22 +198,19 @@ def _binary(
     *,
     keep: bool = True,
     misfit: str = "these files",
-    media_type: str = "application/octet-stream",
 ) -> Response:
     """The buffer with an ETag of its files' revisions; ``keep``: cached once built (not for
     the many small ones, such as one edge's frames, which would push the parsed files out
     of the shared cache). A ``ValueError`` of ``build`` is a 422: ``misfit`` does not fit
     the environment."""
-    names = json.dumps([kind, scene.version, scene.files.model_dump()], sort_keys=True)
-    etag = '"' + hashlib.sha256(names.encode()).hexdigest()[:32] + '"'
-    headers = {"ETag": etag, "Cache-Control": "private, no-cache"}
+    etag, headers = _etag(scene, kind)
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=headers)
     try:
         data = scene.cached(kind, build) if keep else build()
     except ValueError as error:
         raise ApiError(422, "invalid", f"{misfit} does not fit the environment: {error}") from None
-    return Response(data, media_type=media_type, headers=headers)
+    return Response(data, media_type="application/octet-stream", headers=headers)
 
 
 def _load(services: Services, workspace_id: str, opened: Opened) -> _Scene:
@@ -361,7 +368,7 @@ def obstacle_path(
     response_class=Response,
     responses={200: {"content": {"image/png": {}}}, 304: {"description": "unchanged"}},
 )
-def snapshot(
+async def snapshot(
     request: Request,
     access: ViewerDep,
     services: ServicesDep,
@@ -374,25 +381,34 @@ def snapshot(
     roadmap: bool = True,
     ghosts: bool = True,
 ) -> Response:
-    scene = _load(services, access.workspace.id, opened)
+    """Async, so that a request waiting for its picture holds no worker thread."""
+    scene = await asyncio.to_thread(_load, services, access.workspace.id, opened)
     view = View(width, height, camera, frame, roadmap=roadmap, ghosts=ghosts)
+    etag, headers = _etag(scene, f"snapshot {view}")
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=headers)
+    png = services.pictures.get(etag)
+    if png is None:
 
-    def draw() -> bytes:
-        job = scene_job(
-            scene.env.environment,
-            roadmap=scene.roadmap(),
-            path=scene.path(),
-            queries=scene.queries(),
-            view=view,
-        )
+        def job() -> RenderJob:
+            return scene_job(
+                scene.env.environment,
+                roadmap=scene.roadmap(),
+                path=scene.path(),
+                queries=scene.queries(),
+                view=view,
+            )
+
         try:
-            return services.renderer().render(job)
+            png = await services.renderer().render_async(await asyncio.to_thread(job))
+        except ValueError as error:
+            raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
         except RendererBusyError as error:
             raise ApiError(503, "busy", str(error), headers={"Retry-After": "1"}) from None
         except RendererUnavailableError as error:
             raise ApiError(503, "no_renderer", str(error)) from None
-
-    return _binary(request, scene, f"snapshot {view}", draw, media_type="image/png")
+        services.pictures.put(etag, png)
+    return Response(png, media_type="image/png", headers=headers)
 
 
 def _required(opened: Opened, *names: str) -> None:
