@@ -16,6 +16,7 @@ from vizmo.formats.textio import write_bytes_atomic
 from vizmo.render import CAMERAS, Renderer, RendererUnavailableError, View, scene_job
 
 P = TypeVar("P", bound=argparse.ArgumentParser)
+EXIT_BAD_INPUT = 2
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -42,16 +43,21 @@ def register(commands: argparse._SubParsersAction[P]) -> None:
 def run(args: argparse.Namespace) -> int:
     from vizmo.api.settings import Settings
 
+    width, height = args.size
+    try:
+        view = View(width, height, camera=args.camera, frame=args.frame)
+    except ValueError as error:
+        print(f"vizmo snapshot: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     environment = read_environment(args.env)
     roadmap = read_roadmap(args.map, environment) if args.map else None
     path = read_path(args.path, environment) if args.path else None
     queries = query.read(args.query, environment=environment) if args.query else None
-    width, height = args.size
     try:
-        view = View(width, height, camera=args.camera, frame=args.frame)
         job = scene_job(environment, roadmap=roadmap, path=path, queries=queries, view=view)
     except ValueError as error:
-        raise FormatError(str(error), file=args.path or args.map or args.env) from None
+        shown = args.path or args.map or args.query or args.env
+        raise FormatError(f"these files do not fit together: {error}", file=shown) from None
     frontend = Settings.from_environment(Path(".")).frontend
     try:
         with Renderer(frontend) as renderer:

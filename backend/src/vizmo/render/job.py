@@ -102,8 +102,8 @@ def scene_job(
     buffers the scene routes serve); a ValueError when they do not fit together."""
     try:
         document = scene_document(environment, queries=queries, roadmap=roadmap, path=path)
-    except KeyError as error:
-        raise ValueError(f"these files do not fit together: {error}") from None
+    except KeyError as error:  # a mesh or a place the environment does not have
+        raise ValueError(str(error)) from None
     blobs: dict[str, bytes] = {}
     meshes: dict[str, str] = {}
     for k, mesh in enumerate(document.meshes):
