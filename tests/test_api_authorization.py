@@ -254,6 +254,15 @@ ACCOUNT_ROUTES = [
         200,
         lambda c, t: c.post(f"{API}/navigator/routes", json=ROUTE),
     ),
+    Route(
+        "POST",
+        f"{API}/navigator/routes/image",
+        USER,
+        200,
+        lambda c, t: c.post(
+            f"{API}/navigator/routes/image", json={**ROUTE, "width": 64, "height": 48}
+        ),
+    ),
 ]
 
 

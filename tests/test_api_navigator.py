@@ -4,18 +4,23 @@ rate limit, and clear refusals."""
 
 from __future__ import annotations
 
+import io
 import itertools
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 
 from tests import api_support
 from tests.api_support import API, Api, error_of, make_app
 from vizmo.api.problems import ApiError
 from vizmo.api.rate import RateLimit
 from vizmo.api.seeding import seed_campus
+from vizmo.navigator.campus import Mode
 from vizmo.navigator.demo_campus import demo_campus
+from vizmo.navigator.scene import MODE_RGB
 from vizmo.store import campuses
 
 fast_passwords = api_support.fast_passwords
@@ -156,3 +161,40 @@ def test_the_rate_limit_refills_and_forgets_the_least_recent_client(
     assert list(limit.buckets) == ["b", "c"]
     with pytest.raises(ValueError, match="calls a minute > 0"):
         RateLimit(per_minute=0, burst=1)
+
+
+def _colour_pixels(png: bytes, rgb: tuple[float, float, float]) -> int:
+    """Pixels near a colour (the route's ribbons are lit a little)."""
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(float)
+    target = np.array(rgb) * 255
+    return int((np.abs(pixels - target).max(axis=2) < 40).sum())
+
+
+def test_a_route_comes_as_a_picture_in_its_modes_colours(app: Api) -> None:
+    client = app.token_client("walker")
+    body = {
+        "campus": CAMPUS,
+        "start": "library",
+        "goal": "stadium",
+        "modes": ["walk", "bus"],
+        "alternatives": 2,
+        "width": 640,
+        "height": 400,
+        "camera": "top",
+    }
+    image = f"{ROUTES}/image"
+    bus = client.post(image, json=body)
+    assert bus.status_code == 200, bus.text[:300]
+    assert bus.headers["content-type"] == "image/png"
+    assert Image.open(io.BytesIO(bus.content)).size == (640, 400)
+    walk = client.post(image, json={**body, "route": 1})  # the alternative: walking only
+    assert walk.status_code == 200
+    blue, green = MODE_RGB[Mode.BUS], MODE_RGB[Mode.WALK]
+    assert _colour_pixels(bus.content, blue) > 200 and _colour_pixels(bus.content, green) > 20
+    assert _colour_pixels(walk.content, blue) < 20 < _colour_pixels(walk.content, green)
+    assert client.post(image, json=body).content == bus.content  # from the cache
+    assert (
+        "there are 2 routes"
+        in error_of(client.post(image, json={**body, "route": 2}), 404)["message"]
+    )
+    assert client.post(image, json={**body, "camera": "sideways"}).status_code == 422

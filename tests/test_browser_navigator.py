@@ -71,6 +71,13 @@ def test_routes_are_found_by_clicking_places_and_told(browser: Browser, server: 
         "() => document.querySelectorAll('[data-testid=chosen-route] path').length === 1"
     )
     assert directions.get_by_text("Board the Campus Loop bus at Library Stop").count() == 0
+    # The chosen route drawn in 3D by the server's renderer.
+    page.get_by_text("Picture", exact=True).click()
+    page.wait_for_function(
+        "() => { const i = document.querySelector('[data-testid=route-picture]');"
+        " return i && i.complete && i.naturalWidth === 1280; }",
+        timeout=60_000,
+    )
     context.close()
 
 

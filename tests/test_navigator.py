@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -24,6 +25,7 @@ from vizmo.navigator.campus import (
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.navigator.directions import Kind, directions, duration_text, metres, summary, turn_words
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
+from vizmo.navigator.scene import STEP, along, route_scene
 
 CAMPUS = demo_campus()
 
@@ -270,3 +272,30 @@ def test_every_route_hangs_together(
         assert r.distance >= crow - 1e-9
         said = directions(CAMPUS, r, a, b)
         assert said[0].kind is Kind.DEPART and said[-1].kind is Kind.ARRIVE
+
+
+def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
+    found = route("library", "stadium", Mode.WALK, Mode.BUS)
+    environment, path = route_scene(CAMPUS, found)
+    buildings = [p for p in CAMPUS.places if p.footprint]
+    legs = [name for name in environment.meshes if name.startswith("leg")]
+    assert len(legs) == len(found.legs) == 3
+    assert all(f"{p.id}.g" in environment.meshes for p in buildings)
+    library = environment.meshes["library.g"]
+    assert library.bounds[1][2] == pytest.approx(CAMPUS.place("library").height)
+    assert environment.robots[0].bodies[0].mesh == "traveller.g"
+    assert path is not None
+    frames = path.configs[0]
+    start, goal = (
+        CAMPUS.junction_by_id[CAMPUS.place(p).junction].point for p in ("library", "stadium")
+    )
+    assert frames[0].tolist() == list(start) and frames[-1].tolist() == list(goal)
+    steps = np.hypot(*np.diff(frames, axis=0).T)
+    assert steps.max() <= STEP + 1e-9 and len(frames) >= found.distance / STEP
+    bare, no_path = route_scene(CAMPUS, None)
+    assert no_path is None and bare.robots == []
+
+
+def test_points_along_a_polyline_are_evenly_spaced() -> None:
+    spaced = along([(0.0, 0.0), (10.0, 0.0), (10.0, 5.0)], 5.0)
+    assert spaced.tolist() == [[0, 0], [5, 0], [10, 0], [10, 5]]

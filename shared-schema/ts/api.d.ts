@@ -209,6 +209,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/navigator/routes/image": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * A PNG of a route on the campus in 3D: the legs in their modes' colours, the traveller's trail; the same request is answered from a cache
+         * @description Async, so that a request waiting for its picture holds no worker thread.
+         */
+        post: operations["route_image_api_v1_navigator_routes_image_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/planners": {
         parameters: {
             query?: never;
@@ -2827,6 +2847,62 @@ export interface components {
          * @enum {string}
          */
         Role: "owner" | "editor" | "viewer";
+        /** RouteImageRequest */
+        RouteImageRequest: {
+            /**
+             * Alternatives
+             * @default 1
+             */
+            alternatives: number;
+            /**
+             * Camera
+             * @description a preset view
+             * @default top
+             * @enum {string}
+             */
+            camera: "front" | "back" | "left" | "right" | "top" | "bottom" | "iso";
+            /** Campus */
+            campus: string;
+            /**
+             * Goal
+             * @description a place id
+             */
+            goal: string;
+            /**
+             * Height
+             * @default 720
+             */
+            height: number;
+            /**
+             * Modes
+             * @description what may be used; going on foot gets one to and from vehicles
+             */
+            modes: components["schemas"]["Mode"][];
+            /** @default fastest */
+            preference: components["schemas"]["Preference"];
+            /**
+             * Route
+             * @description which route found: 0 the best
+             * @default 0
+             */
+            route: number;
+            /**
+             * Start
+             * @description a place id
+             */
+            start: string;
+            /**
+             * Wheelchair
+             * @description on foot by wheelchair: no stairs
+             * @default false
+             */
+            wheelchair: boolean;
+            /**
+             * Width
+             * @default 1280
+             */
+            width: number;
+        };
         /** RouteOut */
         RouteOut: {
             /** Directions */
@@ -3948,6 +4024,39 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RoutesResponse"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    route_image_api_v1_navigator_routes_image_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RouteImageRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/png": unknown;
                 };
             };
             /** @description Validation Error */

@@ -1,6 +1,6 @@
 /** The navigator's REST calls: campuses, places, routes with directions. */
 import type { Schema } from "@vizmo/shared-schema";
-import { API, getJson, sendJson } from "./http";
+import { API, getJson, send, sendJson } from "./http";
 
 export type Campus = Schema<"Campus">;
 export type CampusSummary = Schema<"CampusSummary">;
@@ -9,6 +9,7 @@ export type Mode = Schema<"Mode">;
 export type RoutesRequest = Schema<"RoutesRequest">;
 export type RouteOut = Schema<"RouteOut">;
 export type RoutesResponse = Schema<"RoutesResponse">;
+export type RouteImageRequest = Schema<"RouteImageRequest">;
 
 const base = `${API}/navigator`;
 
@@ -19,3 +20,7 @@ export const getCampus = (name: string, signal?: AbortSignal): Promise<Campus> =
 
 export const findRoutes = (request: RoutesRequest): Promise<RoutesResponse> =>
   sendJson("POST", `${base}/routes`, request);
+
+/** A route drawn in 3D by the server's renderer, as a PNG. */
+export const routeImage = async (request: RouteImageRequest): Promise<Blob> =>
+  (await send("POST", `${base}/routes/image`, { json: request })).blob();

@@ -27,6 +27,7 @@ import {
   findRoutes,
   getCampus,
   listCampuses,
+  routeImage,
   type Campus,
   type CampusSummary,
   type Mode,
@@ -74,6 +75,8 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   const [routes, setRoutes] = useState<RouteOut[] | null>(null);
   const [chosen, setChosen] = useState(0);
   const [error, setError] = useState<string | null>(null);
+  const [shown, setShown] = useState<"map" | "picture">("map");
+  const [picture, setPicture] = useState<string | null>(null);
 
   useEffect(() => {
     listCampuses().then(setCampuses, (e: unknown) => setError(errorText(e)));
@@ -119,6 +122,35 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
       current = false;
     };
   }, [campus, start, goal, modes.join(","), preference, alternatives, wheelchair]);
+
+  // The chosen route drawn by the server's renderer, while the picture is shown.
+  useEffect(() => {
+    setPicture(null);
+    if (shown !== "picture" || campus === null || routes === null || !routes[chosen]) return;
+    if (start === null || goal === null) return;
+    let url: string | null = null;
+    let current = true;
+    const request = {
+      campus: campus.name,
+      start,
+      goal,
+      modes,
+      preference,
+      alternatives,
+      wheelchair,
+    };
+    routeImage({ ...request, route: chosen, width: 1280, height: 800, camera: "top" })
+      .then((blob) => {
+        if (!current) return;
+        url = URL.createObjectURL(blob);
+        setPicture(url);
+      })
+      .catch((e: unknown) => current && setError(errorText(e)));
+    return () => {
+      current = false;
+      if (url !== null) URL.revokeObjectURL(url);
+    };
+  }, [shown, routes, chosen]);
 
   const pick = (place: Place) => {
     if (start === null || goal !== null) {
@@ -254,8 +286,32 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
           </List>
         )}
       </Stack>
-      <div style={{ flex: 1, minWidth: 0 }}>
-        {campus !== null && (
+      <Stack style={{ flex: 1, minWidth: 0 }} gap={0}>
+        <SegmentedControl
+          size="xs"
+          m="xs"
+          style={{ alignSelf: "flex-start" }}
+          value={shown}
+          onChange={(v) => setShown(v as "map" | "picture")}
+          data={[
+            { value: "map", label: "Map" },
+            { value: "picture", label: "Picture" },
+          ]}
+        />
+        {shown === "picture" &&
+          (picture === null ? (
+            <Text size="sm" p="md">
+              {routes?.length ? "Drawing the route…" : "Choose a start and a goal."}
+            </Text>
+          ) : (
+            <img
+              data-testid="route-picture"
+              src={picture}
+              alt="the chosen route, drawn in 3D"
+              style={{ flex: 1, minHeight: 0, objectFit: "contain" }}
+            />
+          ))}
+        {shown === "map" && campus !== null && (
           <CampusMap
             campus={campus}
             routes={routes ?? []}
@@ -265,7 +321,7 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
             onPick={pick}
           />
         )}
-      </div>
+      </Stack>
     </Group>
   );
 }

@@ -4,18 +4,23 @@ public is served without a login, each client within a rate limit; the others ne
 
 from __future__ import annotations
 
+import asyncio
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Query, Request
+from fastapi import APIRouter, Depends, Query, Request, Response
 from pydantic import BaseModel, Field
 
 from vizmo.api.auth import AdminDep, identify
+from vizmo.api.pictures import drawn
 from vizmo.api.problems import ApiError, not_authenticated, not_found
 from vizmo.api.rate import RateLimit
 from vizmo.api.services import Services, get_services
 from vizmo.navigator.campus import Campus, Mode, Place, Point, search_places
 from vizmo.navigator.directions import Kind, directions, summary
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
+from vizmo.navigator.scene import leg_points, route_scene
+from vizmo.render import View, scene_job
+from vizmo.render.job import MAX_SIDE, Camera
 from vizmo.store import campuses
 
 router = APIRouter(prefix="/navigator", tags=["navigator"])
@@ -93,6 +98,11 @@ def _summary(info: campuses.CampusInfo) -> CampusSummary:
 def _campus(services: Services, request: Request, name: str) -> Campus:
     """The campus, for a caller who logged in or, when it is public, for anyone within the
     rate limit. Without a login a private campus is as one that does not exist: 401."""
+    return _versioned_campus(services, request, name)[0]
+
+
+def _versioned_campus(services: Services, request: Request, name: str) -> tuple[Campus, str]:
+    """:func:`_campus`, and a tag of the version stored (what a picture of it is cached by)."""
     with services.db.read() as session:
         version = campuses.campus_version(session, name)
     if identify(services, request) is None:
@@ -111,7 +121,8 @@ def _campus(services: Services, request: Request, name: str) -> Campus:
         cached = (version.stored, campus)
         services.cache[key] = cached
     found: Campus = cached[1]
-    return found
+    row, stored = version.stored
+    return found, f"{row}@{stored.isoformat()}"
 
 
 @router.get(
@@ -153,9 +164,7 @@ def set_public(
 def _route_out(campus: Campus, route: Route, start: Place, goal: Place) -> RouteOut:
     legs = []
     for leg in route.legs:
-        points: list[Point] = [campus.junction_by_id[leg.start].point]
-        for step in leg.steps:
-            points += campus.way_points(campus.way_by_id[step.way], step.forward)[1:]
+        points = leg_points(campus, leg.start, leg.steps)
         legs.append(
             LegOut(mode=leg.mode, distance=leg.distance, duration=leg.duration, points=points)
         )
@@ -173,9 +182,7 @@ def _route_out(campus: Campus, route: Route, start: Place, goal: Place) -> Route
     )
 
 
-@router.post("/routes", summary="Routes from one place to another, with directions")
-def routes(body: RoutesRequest, request: Request, services: ServicesDep) -> RoutesResponse:
-    campus = _campus(services, request, body.campus)
+def _planned(campus: Campus, body: RoutesRequest) -> list[Route]:
     asked = RouteRequest(
         start=body.start,
         goal=body.goal,
@@ -185,8 +192,45 @@ def routes(body: RoutesRequest, request: Request, services: ServicesDep) -> Rout
         wheelchair=body.wheelchair,
     )
     try:
-        found = plan_routes(campus, asked)
+        return plan_routes(campus, asked)
     except RoutingError as error:
         raise ApiError(422, "invalid", str(error)) from None
+
+
+@router.post("/routes", summary="Routes from one place to another, with directions")
+def routes(body: RoutesRequest, request: Request, services: ServicesDep) -> RoutesResponse:
+    campus = _campus(services, request, body.campus)
+    found = _planned(campus, body)
     start, goal = campus.place(body.start), campus.place(body.goal)
     return RoutesResponse(routes=[_route_out(campus, r, start, goal) for r in found])
+
+
+class RouteImageRequest(RoutesRequest):
+    route: int = Field(default=0, ge=0, le=2, description="which route found: 0 the best")
+    width: int = Field(default=1280, ge=1, le=MAX_SIDE)
+    height: int = Field(default=720, ge=1, le=MAX_SIDE)
+    camera: Camera = Field(default="top", description="a preset view")
+
+
+@router.post(
+    "/routes/image",
+    summary="A PNG of a route on the campus in 3D: the legs in their modes' colours, the "
+    "traveller's trail; the same request is answered from a cache",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}}}},
+)
+async def route_image(body: RouteImageRequest, request: Request, services: ServicesDep) -> Response:
+    """Async, so that a request waiting for its picture holds no worker thread."""
+    campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
+    key = f"route {version} {body.model_dump_json()}"
+    png = services.pictures.get(key)
+    if png is None:
+        found = await asyncio.to_thread(_planned, campus, body)
+        if body.route >= len(found):
+            raise not_found(f"there are {len(found)} routes by these modes")
+        environment, path = await asyncio.to_thread(route_scene, campus, found[body.route])
+        view = View(body.width, body.height, body.camera, roadmap=False, grid=False)
+        job = await asyncio.to_thread(scene_job, environment, path=path, view=view)
+        png = await drawn(services, job)
+        services.pictures.put(key, png)
+    return Response(png, media_type="image/png")

@@ -24,6 +24,7 @@ from pydantic import BaseModel, Field
 from vizmo.api import drafts
 from vizmo.api import workspace_files as loaded
 from vizmo.api.auth import ViewerDep
+from vizmo.api.pictures import drawn
 from vizmo.api.problems import ApiError, not_found
 from vizmo.api.seeding import SCENE_FILE
 from vizmo.api.services import Services, get_services
@@ -31,8 +32,6 @@ from vizmo.formats.registry import FileKind, kind_of
 from vizmo.model import Environment, MultiBody, QuerySet, Roadmap
 from vizmo.model import Path as RobotPath
 from vizmo.render import (
-    RendererBusyError,
-    RendererUnavailableError,
     RenderJob,
     View,
     scene_job,
@@ -400,13 +399,10 @@ async def snapshot(
             )
 
         try:
-            png = await services.renderer().render_async(await asyncio.to_thread(job))
+            made = await asyncio.to_thread(job)
         except ValueError as error:
             raise ApiError(422, "invalid", f"these files do not fit together: {error}") from None
-        except RendererBusyError as error:
-            raise ApiError(503, "busy", str(error), headers={"Retry-After": "1"}) from None
-        except RendererUnavailableError as error:
-            raise ApiError(503, "no_renderer", str(error)) from None
+        png = await drawn(services, made)
         services.pictures.put(etag, png)
     return Response(png, media_type="image/png", headers=headers)
 
