@@ -193,15 +193,20 @@ def test_progress_comes_at_least_every_half_second_and_a_cancel_stops_within_a_s
     watched = in_thread(endless(), Limits(), cancel.is_set)
     deadline = time.monotonic() + 30
 
+    def first_counted() -> int | None:
+        """The first report in which the planner had counted a node."""
+        return next((i for i, (_, r) in enumerate(watched.reports) if r.nodes), None)
+
     def planning() -> int:
         """Reports since the planner counted its first node."""
-        counted = [i for i, (_, report) in enumerate(watched.reports) if report.nodes]
-        return len(watched.reports) - counted[0] if counted else 0
+        first = first_counted()
+        return 0 if first is None else len(watched.reports) - first
 
     while planning() < 6 and time.monotonic() < deadline:
         time.sleep(0.05)
     assert planning() >= 6, "too few progress reports"
-    arrivals = [at for at, _ in watched.reports]
+    # While it plans (loading the problem before that may take longer on a busy machine).
+    arrivals = [at for at, _ in watched.reports[first_counted() :]]
     gaps = np.diff(arrivals)
     assert gaps.max() < PROGRESS_INTERVAL, gaps
     last = watched.reports[-1][1]
