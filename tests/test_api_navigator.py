@@ -198,3 +198,8 @@ def test_a_route_comes_as_a_picture_in_its_modes_colours(app: Api) -> None:
         in error_of(client.post(image, json={**body, "route": 2}), 404)["message"]
     )
     assert client.post(image, json={**body, "camera": "sideways"}).status_code == 422
+    app.admin.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
+    anonymous = app.anonymous()
+    big = anonymous.post(image, json={**body, "width": 4000})
+    assert "need a login" in error_of(big, 422)["message"]
+    assert anonymous.post(image, json=body).status_code == 200

@@ -25,7 +25,7 @@ from vizmo.navigator.campus import (
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.navigator.directions import Kind, directions, duration_text, metres, summary, turn_words
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
-from vizmo.navigator.scene import STEP, along, route_scene
+from vizmo.navigator.scene import STEP, along, ribbon, route_scene
 
 CAMPUS = demo_campus()
 
@@ -276,7 +276,7 @@ def test_every_route_hangs_together(
 
 def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
     found = route("library", "stadium", Mode.WALK, Mode.BUS)
-    environment, path = route_scene(CAMPUS, found)
+    environment, path = route_scene(CAMPUS, found, "library")
     buildings = [p for p in CAMPUS.places if p.footprint]
     legs = [name for name in environment.meshes if name.startswith("leg")]
     assert len(legs) == len(found.legs) == 3
@@ -284,7 +284,6 @@ def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
     library = environment.meshes["library.g"]
     assert library.bounds[1][2] == pytest.approx(CAMPUS.place("library").height)
     assert environment.robots[0].bodies[0].mesh == "traveller.g"
-    assert path is not None
     frames = path.configs[0]
     start, goal = (
         CAMPUS.junction_by_id[CAMPUS.place(p).junction].point for p in ("library", "stadium")
@@ -292,8 +291,15 @@ def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
     assert frames[0].tolist() == list(start) and frames[-1].tolist() == list(goal)
     steps = np.hypot(*np.diff(frames, axis=0).T)
     assert steps.max() <= STEP + 1e-9 and len(frames) >= found.distance / STEP
-    bare, no_path = route_scene(CAMPUS, None)
-    assert no_path is None and bare.robots == []
+    # A way of no length (two junctions at one point) has no ribbon, and spoils nothing.
+    junctions = list(CAMPUS.junctions)
+    first = CAMPUS.ways[0]
+    junctions[first.target] = junctions[first.target].model_copy(
+        update={"x": junctions[first.source].x, "y": junctions[first.source].y}
+    )
+    squeezed = CAMPUS.model_copy(update={"junctions": junctions})
+    assert ribbon([(0.0, 0.0), (0.0, 0.0)], 3.0, 0.0) is None
+    assert route_scene(squeezed, found, "library")[0].meshes["roads.g"].faces.size
 
 
 def test_points_along_a_polyline_are_evenly_spaced() -> None:

@@ -26,7 +26,7 @@ from vizmo.model import (
     Path,
     Recenter,
 )
-from vizmo.navigator.campus import Campus, Mode, PlaceKind, Point, Way, polyline_length
+from vizmo.navigator.campus import Campus, Mode, PlaceKind, Point
 from vizmo.navigator.routing import Route, Step
 
 MODE_RGB = {
@@ -64,14 +64,12 @@ def _extruded(outline: shapely.geometry.Polygon, height: float, z: float = 0.0) 
     return _mesh(trimesh.creation.extrude_polygon(outline, height, transform=_moved(0.0, 0.0, z)))
 
 
-def ribbon(points: list[Point], width: float, z: float) -> Mesh:
+def ribbon(points: list[Point], width: float, z: float) -> Mesh | None:
     """A flat strip of ``width`` along a polyline, at height ``z`` (its joints mitred by
-    shapely's buffer, flat-capped)."""
+    shapely's buffer, flat-capped); None for a polyline of no length, which has no strip."""
     line = shapely.geometry.LineString(points)
     outline = line.buffer(width / 2, cap_style="flat", join_style="mitre")
-    if not isinstance(outline, shapely.geometry.Polygon):
-        raise ValueError("a way that doubles back on itself")
-    return _extruded(outline, 0.05, z)
+    return None if outline.is_empty else _extruded(outline, 0.05, z)
 
 
 def prism(footprint: list[Point], height: float) -> Mesh:
@@ -95,8 +93,9 @@ def _frame(campus: Campus) -> tuple[tuple[float, float], tuple[float, float]]:
     return (min(xs) - MARGIN, max(xs) + MARGIN), (min(ys) - MARGIN, max(ys) + MARGIN)
 
 
-def route_scene(campus: Campus, route: Route | None) -> tuple[Environment, Path | None]:
-    """The campus (and the route, when given) as an environment, and the traveller's path."""
+def route_scene(campus: Campus, route: Route, start: str) -> tuple[Environment, Path]:
+    """The campus and a route from place ``start`` as an environment, and the traveller's
+    path along the route."""
     (x0, x1), (y0, y1) = _frame(campus)
     ground = trimesh.creation.box(
         extents=(x1 - x0, y1 - y0, 0.2), transform=_moved((x0 + x1) / 2, (y0 + y1) / 2, -0.15)
@@ -104,14 +103,17 @@ def route_scene(campus: Campus, route: Route | None) -> tuple[Environment, Path 
     meshes: dict[str, Mesh] = {"ground.g": _mesh(ground)}
     multibodies = [_obstacle("ground.g", (0.85, 0.87, 0.84))]
 
-    def way_ribbon(way: Way) -> Mesh:
-        width = ROAD_WIDTH if Mode.CAR in way.modes else PATH_WIDTH
-        return ribbon(campus.way_points(way), width, 0.0)
-
-    roads = [way_ribbon(w) for w in campus.ways if Mode.CAR in w.modes]
-    paths = [way_ribbon(w) for w in campus.ways if Mode.CAR not in w.modes]
-    kinds = (("roads.g", roads, (0.55, 0.57, 0.6)), ("paths.g", paths, (0.95, 0.95, 0.92)))
-    for name, found, rgb in kinds:
+    kinds = (
+        ("roads.g", True, ROAD_WIDTH, (0.55, 0.57, 0.6)),
+        ("paths.g", False, PATH_WIDTH, (0.95, 0.95, 0.92)),
+    )
+    for name, road, width, rgb in kinds:
+        ribbons = [
+            ribbon(campus.way_points(w), width, 0.0)
+            for w in campus.ways
+            if (Mode.CAR in w.modes) == road
+        ]
+        found = [r for r in ribbons if r is not None]
         if found:
             meshes[name] = _merged(found)
             multibodies.append(_obstacle(name, rgb))
@@ -120,24 +122,25 @@ def route_scene(campus: Campus, route: Route | None) -> tuple[Environment, Path 
             name = f"{place.id}.g"
             meshes[name] = prism(place.footprint, place.height)
             multibodies.append(_obstacle(name, PLACE_RGB.get(place.kind, BUILDING_RGB)))
-    path = None
-    if route is not None and route.legs:
-        track: list[Point] = []
-        for k, leg in enumerate(route.legs):
-            points = leg_points(campus, leg.start, leg.steps)
-            name = f"leg{k}.g"
-            meshes[name] = ribbon(points, ROUTE_WIDTH, ROUTE_LIFT)
-            multibodies.append(_obstacle(name, MODE_RGB[leg.mode]))
-            track += points if not track else points[1:]
-        meshes["traveller.g"] = _mesh(trimesh.creation.cylinder(radius=2.5, height=4.0))
-        traveller = Body(
-            mesh="traveller.g",
-            color=(0.95, 0.95, 0.98, 1.0),
-            base_type=BaseType.PLANAR,
-            base_motion=BaseMotion.TRANSLATIONAL,
-        )
-        multibodies.insert(0, MultiBody(kind=MultiBodyKind.ACTIVE, bodies=[traveller]))
-        path = Path(configs={0: along(track, STEP)})
+    track: list[Point] = [campus.junction_by_id[campus.place(start).junction].point]
+    for k, leg in enumerate(route.legs):
+        points = leg_points(campus, leg.start, leg.steps)
+        drawn = ribbon(points, ROUTE_WIDTH, ROUTE_LIFT)
+        if drawn is not None:
+            meshes[f"leg{k}.g"] = drawn
+            multibodies.append(_obstacle(f"leg{k}.g", MODE_RGB[leg.mode]))
+        track += points[1:]
+    standing = trimesh.creation.cylinder(radius=2.5, height=4.0, transform=_moved(0, 0, 2.0))
+    meshes["traveller.g"] = _mesh(standing)
+    traveller = Body(
+        mesh="traveller.g",
+        color=(0.95, 0.95, 0.98, 1.0),
+        base_type=BaseType.PLANAR,
+        base_motion=BaseMotion.TRANSLATIONAL,
+        recenter=Recenter.NONE,
+    )
+    multibodies.insert(0, MultiBody(kind=MultiBodyKind.ACTIVE, bodies=[traveller]))
+    path = Path(configs={0: along(track, STEP)})
     boundary = Boundary(shape=BoundaryShape.BOX, ranges=[(x0, x1), (y0, y1)])
     return Environment(boundary=boundary, multibodies=multibodies, meshes=meshes), path
 
@@ -154,6 +157,5 @@ def along(points: list[Point], step: float) -> np.ndarray:
     """(T, 2) points every ``step`` metres along a polyline, its ends included."""
     xy = np.asarray(points, np.float64)
     lengths = np.r_[0.0, np.cumsum(np.hypot(*np.diff(xy, axis=0).T))]
-    total = polyline_length(points)
-    at = np.linspace(0.0, total, max(2, int(np.ceil(total / step)) + 1))
+    at = np.linspace(0.0, lengths[-1], max(2, int(np.ceil(lengths[-1] / step)) + 1))
     return np.stack([np.interp(at, lengths, xy[:, 0]), np.interp(at, lengths, xy[:, 1])], axis=1)

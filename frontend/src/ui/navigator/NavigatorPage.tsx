@@ -33,6 +33,7 @@ import {
   type Mode,
   type Place,
   type RouteOut,
+  type RoutesRequest,
 } from "../../api/navigator";
 import { navigate } from "../navigation";
 import { CampusMap } from "./CampusMap";
@@ -73,6 +74,8 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   const [wheelchair, setWheelchair] = useState(false);
   const [alternatives, setAlternatives] = useState(2);
   const [routes, setRoutes] = useState<RouteOut[] | null>(null);
+  /** The request the routes answer (their pictures are asked for by it). */
+  const [answered, setAnswered] = useState<RoutesRequest | null>(null);
   const [chosen, setChosen] = useState(0);
   const [error, setError] = useState<string | null>(null);
   const [shown, setShown] = useState<"map" | "picture">("map");
@@ -107,10 +110,20 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
     }
     let current = true;
     setError(null);
-    findRoutes({ campus: campus.name, start, goal, modes, preference, alternatives, wheelchair })
+    const request = {
+      campus: campus.name,
+      start,
+      goal,
+      modes,
+      preference,
+      alternatives,
+      wheelchair,
+    };
+    findRoutes(request)
       .then((found) => {
         if (!current) return;
         setRoutes(found.routes);
+        setAnswered(request);
         setChosen(0);
       })
       .catch((e: unknown) => {
@@ -126,20 +139,10 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   // The chosen route drawn by the server's renderer, while the picture is shown.
   useEffect(() => {
     setPicture(null);
-    if (shown !== "picture" || campus === null || routes === null || !routes[chosen]) return;
-    if (start === null || goal === null) return;
+    if (shown !== "picture" || answered === null || !routes?.[chosen]) return;
     let url: string | null = null;
     let current = true;
-    const request = {
-      campus: campus.name,
-      start,
-      goal,
-      modes,
-      preference,
-      alternatives,
-      wheelchair,
-    };
-    routeImage({ ...request, route: chosen, width: 1280, height: 800, camera: "top" })
+    routeImage({ ...answered, route: chosen, width: 1280, height: 800, camera: "top" })
       .then((blob) => {
         if (!current) return;
         url = URL.createObjectURL(blob);
@@ -150,7 +153,7 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
       current = false;
       if (url !== null) URL.revokeObjectURL(url);
     };
-  }, [shown, routes, chosen]);
+  }, [shown, routes, answered, chosen]);
 
   const pick = (place: Place) => {
     if (start === null || goal !== null) {
@@ -301,7 +304,13 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
         {shown === "picture" &&
           (picture === null ? (
             <Text size="sm" p="md">
-              {routes?.length ? "Drawing the route…" : "Choose a start and a goal."}
+              {routes === null
+                ? "Choose a start and a goal."
+                : routes.length === 0
+                  ? "No route to draw."
+                  : error === null
+                    ? "Drawing the route…"
+                    : "The picture could not be drawn."}
             </Text>
           ) : (
             <img

@@ -26,6 +26,9 @@ from vizmo.store import campuses
 router = APIRouter(prefix="/navigator", tags=["navigator"])
 ServicesDep = Annotated[Services, Depends(get_services)]
 PUBLIC_RATE = "navigator public rate"
+PUBLIC_SIDE = 1920
+"""The largest side of a picture drawn for a caller without a login (the renderer is
+shared: larger ones are for callers who logged in)."""
 """The services cache key of the public rate limit."""
 
 
@@ -222,13 +225,20 @@ class RouteImageRequest(RoutesRequest):
 async def route_image(body: RouteImageRequest, request: Request, services: ServicesDep) -> Response:
     """Async, so that a request waiting for its picture holds no worker thread."""
     campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
+    if max(body.width, body.height) > PUBLIC_SIDE and identify(services, request) is None:
+        raise ApiError(422, "invalid", f"pictures larger than {PUBLIC_SIDE} px a side need a login")
     key = f"route {version} {body.model_dump_json()}"
     png = services.pictures.get(key)
     if png is None:
         found = await asyncio.to_thread(_planned, campus, body)
         if body.route >= len(found):
             raise not_found(f"there are {len(found)} routes by these modes")
-        environment, path = await asyncio.to_thread(route_scene, campus, found[body.route])
+        try:
+            environment, path = await asyncio.to_thread(
+                route_scene, campus, found[body.route], body.start
+            )
+        except ValueError as error:  # an outline trimesh cannot extrude
+            raise ApiError(422, "invalid", f"the campus cannot be drawn: {error}") from None
         view = View(body.width, body.height, body.camera, roadmap=False, grid=False)
         job = await asyncio.to_thread(scene_job, environment, path=path, view=view)
         png = await drawn(services, job)
