@@ -15,6 +15,7 @@ from PIL import Image
 
 from tests import api_support
 from tests.api_support import API, Api, error_of, make_app
+from tests.movies import Mp4Track, decoded_frames, mp4_track, webm_codec
 from vizmo.api.problems import ApiError
 from vizmo.api.rate import RateLimit
 from vizmo.api.seeding import seed_campus
@@ -31,8 +32,10 @@ ROUTES = f"{API}/navigator/routes"
 
 @pytest.fixture
 def app(tmp_path: Path, database_url: str | None, fast_passwords: None) -> Iterator[Api]:
-    """The app on each database, the demo campus stored, a public rate of 2 at once."""
-    with Api(make_app(tmp_path / "data", database_url, public_burst=2, public_rate=1)) as api:
+    """The app on each database, the demo campus stored, a public rate of 2 calls at once and
+    1 picture drawn."""
+    settings = {"public_burst": 2, "public_rate": 1, "public_drawing_burst": 1}
+    with Api(make_app(tmp_path / "data", database_url, public_drawing_rate=1, **settings)) as api:
         assert seed_campus(api.app.state.services)
         assert not seed_campus(api.app.state.services)  # once only
         yield api
@@ -161,6 +164,56 @@ def test_the_rate_limit_refills_and_forgets_the_least_recent_client(
     assert list(limit.buckets) == ["b", "c"]
     with pytest.raises(ValueError, match="calls a minute > 0"):
         RateLimit(per_minute=0, burst=1)
+    # A costlier call takes more tokens, at most a full bucket (so it can always be made).
+    drawing = RateLimit(per_minute=60, burst=3, clock=lambda: now[0])
+    drawing.take("a", cost=2.5)
+    with pytest.raises(ApiError) as refused:
+        drawing.take("a")
+    assert refused.value.headers == {"Retry-After": "1"}  # 0.5 tokens left: 0.5 s to one
+    drawing.take("b", cost=10)
+    assert drawing.buckets["b"][0] == 0.0
+
+
+def test_a_route_comes_as_a_movie_of_the_traveller_following_it(app: Api) -> None:
+    client = app.token_client("walker")
+    body = {
+        "campus": CAMPUS,
+        "start": "library",
+        "goal": "stadium",
+        "modes": ["walk", "bus"],
+        "width": 320,
+        "height": 180,
+        "fps": 10,
+        "seconds": 1.2,
+        "format": "webm",
+    }
+    movie = f"{ROUTES}/movie"
+    webm = client.post(movie, json=body)
+    assert webm.status_code == 200, webm.text[:300]
+    assert webm.headers["content-type"] == "video/webm"
+    assert webm_codec(webm.content) == "V_VP9"
+    assert client.post(movie, json=body).content == webm.content  # from the cache
+    # Behind the traveller, the bus leg ahead of it is in view from the first frame; from
+    # above, the whole route.
+    first, last = decoded_frames(webm.content, "video/webm", [0.05, 1.15])
+    assert _colour_pixels(first, MODE_RGB[Mode.BUS]) > 100
+    assert _colour_pixels(first, MODE_RGB[Mode.WALK]) > 20
+    assert not np.array_equal(first, last)  # the camera went along
+    mp4 = client.post(movie, json={**body, "format": "mp4", "camera": "top", "seconds": None})
+    assert mp4.headers["content-type"] == "video/mp4"
+    # The route at 50 m a second of movie (4 to 20 s), 10 frames a second.
+    distance = client.post(ROUTES, json=body).json()["routes"][0]["distance"]
+    assert 200 < distance < 1000
+    frames = round(distance / 50 * 10)
+    assert mp4_track(mp4.content) == Mp4Track(codec="avc1", width=320, height=180, frames=frames)
+    assert client.post(movie, json={**body, "format": "gif"}).status_code == 422
+    assert client.post(movie, json={**body, "seconds": 61}).status_code == 422
+    # Without a login, a movie counts against the drawing rate: the one picture of the burst.
+    app.admin.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
+    anonymous = app.anonymous()
+    assert anonymous.post(movie, json={**body, "fps": 5}).status_code == 200
+    refused = anonymous.post(movie, json={**body, "fps": 6})
+    assert "too many requests" in error_of(refused, 429)["message"]
 
 
 def _colour_pixels(png: bytes, rgb: tuple[float, float, float]) -> int:

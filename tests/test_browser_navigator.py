@@ -78,6 +78,13 @@ def test_routes_are_found_by_clicking_places_and_told(browser: Browser, server: 
         " return i && i.complete && i.naturalWidth === 1280; }",
         timeout=60_000,
     )
+    # And as a movie, the camera following the traveller, playing in the page.
+    page.get_by_text("Movie", exact=True).click()
+    page.wait_for_function(
+        "() => { const v = document.querySelector('[data-testid=route-movie]');"
+        " return v && v.readyState >= 2 && v.videoWidth === 960 && v.duration >= 4; }",
+        timeout=120_000,
+    )
     context.close()
 
 

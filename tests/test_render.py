@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests.movies import Mp4Track, decoded_frames, mp4_track, webm_codec
 from vizmo.api.settings import SOURCE_FRONTEND
 from vizmo.demo.scenes import crossing, narrow, write_demo
 from vizmo.render import (
@@ -29,6 +30,7 @@ from vizmo.render import (
     scene_job,
 )
 from vizmo.render.cache import PictureCache
+from vizmo.render.job import CameraState, Movie
 from vizmo.render.site import answer
 
 ROBOT = np.array([255, 140, 0])
@@ -198,3 +200,68 @@ def test_the_picture_cache_keeps_the_most_recent_within_its_budget() -> None:
     assert (cache.get("a"), cache.get("b"), cache.get("c")) == (b"aaaa", None, b"cccc")
     cache.put("huge", b"x" * 11)
     assert cache.get("huge") is None and cache.get("c") == b"cccc"
+
+
+def test_a_movie_is_the_path_playing_frame_by_frame(renderer: Renderer) -> None:
+    demo = crossing()  # the door slides across the corridor while the robot goes down it
+    frames = (0, 33, 66, 99)
+    view = View(320, 180, camera="iso", ghosts=False)
+    webm = Movie("webm", 10, frames)
+    movie = renderer.render(scene_job(demo.environment, path=demo.path, view=view, movie=webm))
+    assert webm_codec(movie) == "V_VP9"
+    # Chromium's player shows, at each movie frame's time, the picture of its path frame: of
+    # the four pictures, the nearest to each movie frame is its own.
+    shown = [picture(png) for png in decoded_frames(movie, "video/webm", [0.05, 0.15, 0.25, 0.35])]
+    pictures = [
+        picture(
+            renderer.render(
+                scene_job(
+                    demo.environment,
+                    path=demo.path,
+                    view=View(320, 180, camera="iso", ghosts=False, frame=f),
+                )
+            )
+        )
+        for f in frames
+    ]
+    for k, frame in enumerate(shown):
+        assert frame.shape == (180, 320, 3)
+        differences = [np.abs(frame.astype(int) - p).mean() for p in pictures]
+        assert int(np.argmin(differences)) == k and differences[k] < 4, differences
+    mp4 = Movie("mp4", 25, tuple(range(0, 100, 4)), antialias=False)
+    track = mp4_track(
+        renderer.render(scene_job(demo.environment, path=demo.path, view=View(321, 181), movie=mp4))
+    )
+    assert track == Mp4Track(codec="avc1", width=322, height=182, frames=25)  # even sides
+
+
+def test_a_movie_that_cannot_be_is_refused() -> None:
+    with pytest.raises(ValueError, match="one of mp4, webm"):
+        Movie("gif", 10, (0,))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="1 to 1800 frames"):
+        Movie("mp4", 10, ())
+    with pytest.raises(ValueError, match="2 frames but 1 cameras"):
+        Movie("mp4", 10, (0, 1), cameras=(CameraState((0, 0, 1), (0, 0, 0)),))
+    with pytest.raises(ValueError, match="1 to 60 frames a second"):
+        Movie("mp4", 0, (0,))
+
+
+def test_vizmo_snapshot_writes_a_movie_of_the_path(tmp_path: Path) -> None:
+    write_demo(crossing(), tmp_path)
+    folder = tmp_path / "crossing"
+    command = [sys.executable, "-m", "vizmo.cli", "snapshot", str(folder / "crossing.env")]
+    out = tmp_path / "crossing.mp4"
+    done = subprocess.run(
+        [*command, "--path", str(folder / "crossing.path"), "--size", "320x240"]
+        + ["--frame", "10", "--every", "10", "--fps", "12", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["frames"] == 9  # frames 10, 20, ... 90 of 100
+    assert mp4_track(out.read_bytes()) == Mp4Track("avc1", 320, 240, 9)
+    pathless = subprocess.run(
+        [*command, "--out", str(tmp_path / "x.webm")], capture_output=True, text=True, check=False
+    )
+    assert pathless.returncode == 2 and "a movie plays a path: give --path" in pathless.stderr

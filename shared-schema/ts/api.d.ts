@@ -229,6 +229,23 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/navigator/routes/movie": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** An MP4 (H.264) or WebM (VP9) of a route being followed on the campus in 3D; the same request is answered from a cache */
+        post: operations["route_movie_api_v1_navigator_routes_movie_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/planners": {
         parameters: {
             query?: never;
@@ -2903,6 +2920,83 @@ export interface components {
              */
             width: number;
         };
+        /** RouteMovieRequest */
+        RouteMovieRequest: {
+            /**
+             * Alternatives
+             * @default 1
+             */
+            alternatives: number;
+            /**
+             * Antialias
+             * @description 4x multisampling: smoother edges, about twice the time to draw
+             * @default false
+             */
+            antialias: boolean;
+            /**
+             * Camera
+             * @description 'follow': behind the traveller and above it; or a preset view of the whole
+             * @default follow
+             */
+            camera: ("front" | "back" | "left" | "right" | "top" | "bottom" | "iso") | "follow";
+            /** Campus */
+            campus: string;
+            /**
+             * Format
+             * @default mp4
+             * @enum {string}
+             */
+            format: "mp4" | "webm";
+            /**
+             * Fps
+             * @default 25
+             */
+            fps: number;
+            /**
+             * Goal
+             * @description a place id
+             */
+            goal: string;
+            /**
+             * Height
+             * @default 540
+             */
+            height: number;
+            /**
+             * Modes
+             * @description what may be used; going on foot gets one to and from vehicles
+             */
+            modes: components["schemas"]["Mode"][];
+            /** @default fastest */
+            preference: components["schemas"]["Preference"];
+            /**
+             * Route
+             * @description which route found: 0 the best
+             * @default 0
+             */
+            route: number;
+            /**
+             * Seconds
+             * @description how long the movie lasts; by default 50 m of route a second, 4 to 20 s
+             */
+            seconds?: number | null;
+            /**
+             * Start
+             * @description a place id
+             */
+            start: string;
+            /**
+             * Wheelchair
+             * @description on foot by wheelchair: no stairs
+             * @default false
+             */
+            wheelchair: boolean;
+            /**
+             * Width
+             * @default 960
+             */
+            width: number;
+        };
         /** RouteOut */
         RouteOut: {
             /** Directions */
@@ -4057,6 +4151,40 @@ export interface operations {
                 };
                 content: {
                     "image/png": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    route_movie_api_v1_navigator_routes_movie_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RouteMovieRequest"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "video/mp4": unknown;
+                    "video/webm": unknown;
                 };
             };
             /** @description Validation Error */

@@ -10,6 +10,7 @@ export type RoutesRequest = Schema<"RoutesRequest">;
 export type RouteOut = Schema<"RouteOut">;
 export type RoutesResponse = Schema<"RoutesResponse">;
 export type RouteImageRequest = Schema<"RouteImageRequest">;
+export type RouteMovieRequest = Schema<"RouteMovieRequest">;
 
 const base = `${API}/navigator`;
 
@@ -24,3 +25,7 @@ export const findRoutes = (request: RoutesRequest): Promise<RoutesResponse> =>
 /** A route drawn in 3D by the server's renderer, as a PNG. */
 export const routeImage = async (request: RouteImageRequest): Promise<Blob> =>
   (await send("POST", `${base}/routes/image`, { json: request })).blob();
+
+/** A movie of a route being followed, drawn by the server's renderer (MP4 or WebM). */
+export const routeMovie = async (request: RouteMovieRequest): Promise<Blob> =>
+  (await send("POST", `${base}/routes/movie`, { json: request })).blob();

@@ -1,7 +1,8 @@
 /**
  * The render-only page (/render): no UI, one view sized to the request. It draws a scene named
  * in the URL at once, and offers `window.__vizmoRender(request)` for a posted request, which
- * resolves with the PNG as a data URL; the server-side snapshot renderer keeps such pages warm.
+ * resolves with the PNG (or, for a movie request, the MP4 or WebM) as a data URL; the
+ * server-side snapshot renderer keeps such pages warm.
  * `document.body.dataset.state` says "ready" (waiting), "drawn" or "error".
  */
 import { errorText } from "../api/http";
@@ -10,6 +11,7 @@ import { BACKGROUND_COLOR, hexToRgb } from "../scene/colors";
 import { installTestHook } from "../scene/testHook";
 import { Viewer } from "../scene/viewer";
 import { queryMarkers } from "../api/queryMarkers";
+import { recordViewerMovie } from "../scene/viewerMovie";
 import { requestFromQuery, type RenderRequest } from "./request";
 
 declare global {
@@ -71,10 +73,16 @@ async function render(request: RenderRequest): Promise<string> {
   viewer.control((p) => p.go(request.frame ?? 0));
   if (typeof request.camera === "string") viewer.presetView(request.camera);
   else if (request.camera !== undefined) viewer.restoreCamera(request.camera);
-  viewer.draw();
-  const png = await blobToDataUrl(await viewer.screenshot(request.width, request.height));
+  const drawn =
+    request.movie === undefined
+      ? await viewer.screenshot(request.width, request.height)
+      : await recordViewerMovie(viewer, { ...request.movie, ...size(request) });
   document.body.dataset["state"] = "drawn";
-  return png;
+  return blobToDataUrl(drawn);
+}
+
+function size(request: RenderRequest): { width: number; height: number } {
+  return { width: request.width, height: request.height };
 }
 
 /** Requests draw one at a time, each on the one view. */
@@ -101,6 +109,9 @@ window.__vizmoRender = guarded;
 document.body.dataset["state"] = "ready";
 try {
   const fromUrl = requestFromQuery(location.search);
+  // Without a request in the URL, the page serves posted requests, whose pictures are drawn
+  // offscreen only.
+  viewer.drawsOnScreen = fromUrl !== null;
   if (fromUrl !== null) guarded(fromUrl).catch(() => undefined);
 } catch (e) {
   error = errorText(e);

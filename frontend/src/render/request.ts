@@ -2,6 +2,19 @@
  * document with its buffer URLs, and how to frame and size the picture. */
 import type { CameraState, PresetView } from "../scene/camera";
 import type { SceneSource } from "../api/workspace";
+import type { MovieFormat } from "../scene/movie";
+
+/** A movie instead of a picture: movie frame i shows path frame `frames[i]`. */
+export interface MovieRequest {
+  format: MovieFormat;
+  fps: number;
+  frames: number[];
+  /** One camera per movie frame (a camera that follows the robot); the request's throughout
+   * when absent. */
+  cameras?: CameraState[];
+  /** 4x multisampling (default true). */
+  antialias?: boolean;
+}
 
 export interface RenderRequest {
   /** The workspace whose files (or whose kinematics, for query markers) are used. */
@@ -21,6 +34,7 @@ export interface RenderRequest {
   grid?: boolean;
   /** "#rrggbb". */
   background?: string;
+  movie?: MovieRequest;
 }
 
 const PRESETS = new Set(["front", "back", "left", "right", "top", "bottom", "iso"]);

@@ -89,7 +89,8 @@ export function flipRows(
 /**
  * Renders the scene offscreen at width×height (clamped to the largest texture size) and returns
  * its pixels. `region`, in CSS pixels of the on-screen view of size `viewSize` (the renderer's
- * size by default), selects the part of the view to render at that full resolution. The screen,
+ * size by default), selects the part of the view to render at that full resolution. `samples`
+ * is the multisampling (0: none, about half the time on a software GL). The screen,
  * the camera's projection and the renderer's target are left as they were.
  *
  * three.js writes linear colour into render targets; a target in the renderer's output colour
@@ -105,6 +106,7 @@ export function renderToPixels(
   height: number,
   region?: Region,
   viewSize?: Size,
+  samples = 4,
 ): ImageData {
   const size = clampResolution(width, height, renderer.capabilities.maxTextureSize);
   const view = viewSize ?? renderer.getSize(new THREE.Vector2());
@@ -113,7 +115,7 @@ export function renderToPixels(
     size.width / size.height,
     region,
   );
-  const target = new THREE.WebGLRenderTarget(size.width, size.height, { samples: 4 });
+  const target = new THREE.WebGLRenderTarget(size.width, size.height, { samples });
   target.texture.colorSpace = renderer.outputColorSpace;
   const pixels = new Uint8Array(size.width * size.height * 4);
   const previousTarget = renderer.getRenderTarget();

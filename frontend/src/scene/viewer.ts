@@ -148,6 +148,9 @@ export class Viewer {
   onPick: ((pick: Pick, adding: boolean) => void) | null = null;
   /** Called with the frame shown, the player's state and how many frames it plays. */
   onFrame: ((frame: number, state: PlayerState, frameCount: number) => void) | null = null;
+  /** Whether the view is drawn on screen as it changes; a page that only captures pictures
+   * offscreen (the server's renderer) turns it off and saves drawing each frame twice. */
+  drawsOnScreen = true;
 
   constructor(readonly container: HTMLElement) {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -759,7 +762,7 @@ export class Viewer {
       if (this.player.advance(seconds)) this.showFrame();
       else if (!this.player.state.playing) this.showFrame();
     }
-    if (this.needsRender) this.draw();
+    if (this.needsRender && this.drawsOnScreen) this.draw();
     requestAnimationFrame(this.loop);
   };
 
@@ -789,8 +792,9 @@ export class Viewer {
     return pixelsToPng(this.pixels(width, height, region));
   }
 
-  /** The view rendered offscreen at width x height, labels drawn over it. */
-  pixels(width: number, height: number, region?: Region): ImageData {
+  /** The view rendered offscreen at width x height (4x multisampled unless `samples` says
+   * otherwise), labels drawn over it. */
+  pixels(width: number, height: number, region?: Region, samples = 4): ImageData {
     const view = this.viewSize();
     const image = renderToPixels(
       this.renderer,
@@ -800,6 +804,7 @@ export class Viewer {
       height,
       region,
       view,
+      samples,
     );
     this.drawLabels(image, region ?? { x: 0, y: 0, width: view.width, height: view.height });
     return image;

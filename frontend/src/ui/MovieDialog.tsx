@@ -14,13 +14,8 @@ import {
 } from "@mantine/core";
 import { useEffect, useRef, useState } from "react";
 import { downloadBlob } from "../scene/capture";
-import {
-  encodableCodecs,
-  movieFileName,
-  movieSize,
-  recordMovie,
-  type MovieFormat,
-} from "../scene/movie";
+import { encodableCodecs, movieFileName, movieSize, type MovieFormat } from "../scene/movie";
+import { recordViewerMovie } from "../scene/viewerMovie";
 import type { Viewer } from "../scene/viewer";
 
 interface Props {
@@ -59,30 +54,19 @@ export function MovieDialog({ opened, onClose, viewer, frames, name, onRecorded 
 
   const record = async () => {
     if (viewer === null) return;
-    const size = movieSize(width, height);
-    const canvas = document.createElement("canvas");
-    canvas.width = size.width;
-    canvas.height = size.height;
-    const context = canvas.getContext("2d")!;
     const controller = new AbortController();
     abort.current = controller;
     setError(null);
     setProgress(0);
-    const wasAt = viewer.player.frame;
     try {
-      const blob = await recordMovie({
+      const blob = await recordViewerMovie(viewer, {
         format,
-        width: size.width,
-        height: size.height,
+        width,
+        height,
         fps,
-        frames: count,
+        frames: Array.from({ length: count }, (_, i) => i * every),
         signal: controller.signal,
-        canvas,
         onProgress: (done, total) => setProgress(done / total),
-        drawFrame: (index) => {
-          viewer.control((p) => (p.pause(), p.go(index * every)));
-          context.putImageData(viewer.pixels(size.width, size.height), 0, 0);
-        },
       });
       onRecorded({ frames: count, bytes: blob.size, type: blob.type });
       downloadBlob(blob, movieFileName(name.replace(/\.[^.]*$/, ""), format));
@@ -91,7 +75,6 @@ export function MovieDialog({ opened, onClose, viewer, frames, name, onRecorded 
     } finally {
       abort.current = null;
       setProgress(null);
-      viewer.control((p) => p.go(wasAt));
     }
   };
 

@@ -29,18 +29,20 @@ class RateLimit:
         """Client -> (tokens, when counted), the least recently seen first."""
         self.lock = threading.Lock()
 
-    def take(self, client: str) -> None:
-        """One call of ``client``: a 429 naming when to come back when its bucket is empty."""
+    def take(self, client: str, cost: float = 1.0) -> None:
+        """A call of ``client`` that costs ``cost`` tokens (at most a full bucket: one
+        costlier empties it): a 429 naming when to come back when too few are left."""
+        cost = min(cost, self.burst)
         with self.lock:
             now = self.clock()
             tokens, then = self.buckets.pop(client, (self.burst, now))
             tokens = min(self.burst, tokens + (now - then) * self.rate)
-            allowed = tokens >= 1.0
-            self.buckets[client] = (tokens - 1.0 if allowed else tokens, now)
+            allowed = tokens >= cost
+            self.buckets[client] = (tokens - cost if allowed else tokens, now)
             if len(self.buckets) > MAX_CLIENTS:
                 self.buckets.popitem(last=False)
         if not allowed:
-            wait = math.ceil((1.0 - tokens) / self.rate)
+            wait = math.ceil((cost - tokens) / self.rate)
             raise ApiError(
                 429,
                 "rate_limited",

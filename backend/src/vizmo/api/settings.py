@@ -53,6 +53,11 @@ class Settings:
     """Calls a minute that one client may make to a public campus without a login."""
     public_burst: int = 20
     """Calls such a client may make at once before the rate holds them back."""
+    public_drawing_rate: int = 12
+    """Pictures a minute that one such client may have drawn (a movie counts as several),
+    within the calls above: the renderer is shared, and drawing is what costs."""
+    public_drawing_burst: int = 6
+    """Pictures such a client may have drawn at once."""
     render_pages: int = 1
     """Warm Chromium pages of the snapshot renderer (a second adds nothing on 2 cores)."""
     render_waiting: int = 32

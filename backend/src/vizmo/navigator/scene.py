@@ -93,9 +93,12 @@ def _frame(campus: Campus) -> tuple[tuple[float, float], tuple[float, float]]:
     return (min(xs) - MARGIN, max(xs) + MARGIN), (min(ys) - MARGIN, max(ys) + MARGIN)
 
 
-def route_scene(campus: Campus, route: Route, start: str) -> tuple[Environment, Path]:
+def route_scene(
+    campus: Campus, route: Route, start: str, frames: int | None = None
+) -> tuple[Environment, Path]:
     """The campus and a route from place ``start`` as an environment, and the traveller's
-    path along the route."""
+    path along the route: a frame every :data:`STEP` metres, or ``frames`` frames evenly
+    spread (a movie's)."""
     (x0, x1), (y0, y1) = _frame(campus)
     ground = trimesh.creation.box(
         extents=(x1 - x0, y1 - y0, 0.2), transform=_moved((x0 + x1) / 2, (y0 + y1) / 2, -0.15)
@@ -140,7 +143,7 @@ def route_scene(campus: Campus, route: Route, start: str) -> tuple[Environment, 
         recenter=Recenter.NONE,
     )
     multibodies.insert(0, MultiBody(kind=MultiBodyKind.ACTIVE, bodies=[traveller]))
-    path = Path(configs={0: along(track, STEP)})
+    path = Path(configs={0: along(track, STEP, frames)})
     boundary = Boundary(shape=BoundaryShape.BOX, ranges=[(x0, x1), (y0, y1)])
     return Environment(boundary=boundary, multibodies=multibodies, meshes=meshes), path
 
@@ -153,9 +156,12 @@ def leg_points(campus: Campus, start: int, steps: tuple[Step, ...]) -> list[Poin
     return points
 
 
-def along(points: list[Point], step: float) -> np.ndarray:
-    """(T, 2) points every ``step`` metres along a polyline, its ends included."""
+def along(points: list[Point], step: float, count: int | None = None) -> np.ndarray:
+    """(T, 2) points every ``step`` metres along a polyline (or ``count`` points evenly
+    spread), its ends included."""
     xy = np.asarray(points, np.float64)
     lengths = np.r_[0.0, np.cumsum(np.hypot(*np.diff(xy, axis=0).T))]
-    at = np.linspace(0.0, lengths[-1], max(2, int(np.ceil(lengths[-1] / step)) + 1))
+    if count is None:
+        count = max(2, int(np.ceil(lengths[-1] / step)) + 1)
+    at = np.linspace(0.0, lengths[-1], count)
     return np.stack([np.interp(at, lengths, xy[:, 0]), np.interp(at, lengths, xy[:, 1])], axis=1)

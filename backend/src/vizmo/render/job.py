@@ -19,6 +19,10 @@ from vizmo.scene import (
 )
 from vizmo.scene.roadmap_index import RoadmapIndex
 
+MovieFormat = Literal["mp4", "webm"]
+MEDIA_TYPES = {"mp4": "video/mp4", "webm": "video/webm"}
+MAX_MOVIE_FRAMES = 1800
+"""A minute at 30 frames a second."""
 Camera = Literal["front", "back", "left", "right", "top", "bottom", "iso"]
 """The camera presets of the render page."""
 CAMERAS: tuple[str, ...] = get_args(Camera)
@@ -50,6 +54,61 @@ class View:
 
 
 @dataclass(frozen=True)
+class CameraState:
+    """A camera as the render page takes it: where it is, what it looks at, its up direction
+    and vertical field of view in degrees."""
+
+    position: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    fov: float = 45.0
+
+    def request(self) -> dict[str, Any]:
+        return {"position": self.position, "target": self.target, "up": self.up, "fov": self.fov}
+
+
+@dataclass(frozen=True)
+class Movie:
+    """A movie in place of a picture: movie frame i shows path frame ``frames[i]``, through
+    ``cameras[i]`` when cameras are given (else the view's camera throughout). The page
+    encodes it (H.264 in MP4, VP9 in WebM, by WebCodecs); its sides are rounded to even.
+    Without ``antialias`` (4x multisampling) a frame takes about half the time in software GL."""
+
+    format: MovieFormat
+    fps: float
+    frames: tuple[int, ...]
+    cameras: tuple[CameraState, ...] | None = None
+    antialias: bool = True
+
+    def __post_init__(self) -> None:
+        if self.format not in MEDIA_TYPES:
+            raise ValueError(f"a movie is one of {', '.join(MEDIA_TYPES)}")
+        if not 1 <= self.fps <= 60:
+            raise ValueError("a movie has 1 to 60 frames a second")
+        if not 1 <= len(self.frames) <= MAX_MOVIE_FRAMES:
+            raise ValueError(f"a movie has 1 to {MAX_MOVIE_FRAMES} frames")
+        if min(self.frames) < 0:
+            raise ValueError("a movie's path frames are numbers from 0")
+        if self.cameras is not None and len(self.cameras) != len(self.frames):
+            raise ValueError(f"{len(self.frames)} frames but {len(self.cameras)} cameras")
+
+    @property
+    def media_type(self) -> str:
+        return MEDIA_TYPES[self.format]
+
+    def request(self) -> dict[str, Any]:
+        request: dict[str, Any] = {
+            "format": self.format,
+            "fps": self.fps,
+            "frames": self.frames,
+            "antialias": self.antialias,
+        }
+        if self.cameras is not None:
+            request["cameras"] = [c.request() for c in self.cameras]
+        return request
+
+
+@dataclass(frozen=True)
 class RenderJob:
     environment: Environment
     document: dict[str, Any]
@@ -57,7 +116,13 @@ class RenderJob:
     """Buffer name -> bytes; the document's buffers name them as ``/blob/{id}/{name}``."""
     buffers: dict[str, Any]
     view: View
+    movie: Movie | None = None
     id: str = field(default_factory=lambda: uuid.uuid4().hex)
+
+    @property
+    def media_type(self) -> str:
+        """What the page gives back: a PNG, or the movie's MP4 or WebM."""
+        return "image/png" if self.movie is None else self.movie.media_type
 
     def url(self, name: str) -> str:
         return f"/blob/{self.id}/{name}"
@@ -87,6 +152,8 @@ class RenderJob:
         }
         if view.camera is not None:
             request["camera"] = view.camera
+        if self.movie is not None:
+            request["movie"] = self.movie.request()
         return request
 
 
@@ -97,6 +164,7 @@ def scene_job(
     path: Path | None = None,
     queries: QuerySet | None = None,
     view: View | None = None,
+    movie: Movie | None = None,
 ) -> RenderJob:
     """The job of drawing an environment with what is shown over it (the same document and
     buffers the scene routes serve); a ValueError when they do not fit together."""
@@ -135,4 +203,5 @@ def scene_job(
         blobs=blobs,
         buffers=buffers,
         view=view or View(),
+        movie=movie,
     )

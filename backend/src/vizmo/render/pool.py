@@ -32,7 +32,6 @@ from vizmo.render.job import RenderJob
 from vizmo.render.site import ORIGIN, answer
 
 READY = "() => ['ready', 'drawn'].includes(document.body.dataset.state)"
-PNG = "data:image/png;base64,"
 PAGE_TIMEOUT_MS = 30_000
 """How long a new page may take to reach the render page's "ready"."""
 T = TypeVar("T")
@@ -60,10 +59,13 @@ class Renderer:
         max_waiting: int = 32,
         backend: Backend = Backend.LLVMPIPE,
         timeout: float = 60.0,
+        frame_timeout: float = 1.0,
         chromium: Path = CHROMIUM,
     ) -> None:
         self.frontend, self.pages, self.backend = frontend, pages, backend
         self.timeout, self.chromium = timeout, chromium
+        self.frame_timeout = frame_timeout
+        """What a movie may take beyond ``timeout``, for each of its frames."""
         self.marker = uuid.uuid4().hex
         """Named in Chromium's command line (see :func:`chromium_args`)."""
         self.restarts = 0
@@ -130,7 +132,8 @@ class Renderer:
                 self._thread.start()
             return self._loop
 
-    def _run(self, coroutine: Coroutine[Any, Any, T]) -> T:
+    def _run(self, coroutine: Coroutine[Any, Any, T], timeout: float | None = None) -> T:
+        limit = self.timeout if timeout is None else timeout
         try:
             loop = self._loop_running()
         except RendererUnavailableError:
@@ -138,10 +141,14 @@ class Renderer:
             raise
         future = asyncio.run_coroutine_threadsafe(coroutine, loop)
         try:
-            return future.result(self.timeout)
+            return future.result(limit)
         except TimeoutError:
             future.cancel()
-            raise RendererUnavailableError(f"no picture within {self.timeout:g} s") from None
+            raise RendererUnavailableError(f"no picture within {limit:g} s") from None
+
+    def _time_limit(self, job: RenderJob) -> float:
+        frames = 0 if job.movie is None else len(job.movie.frames)
+        return self.timeout + frames * self.frame_timeout
 
     async def _warm(self) -> None:
         async with self._drawing:
@@ -205,21 +212,22 @@ class Renderer:
     # -- pictures ---------------------------------------------------------------------
 
     def render(self, job: RenderJob) -> bytes:
-        """The PNG of a job, waited for on this thread."""
+        """The PNG of a job (its movie, for a movie job), waited for on this thread."""
         with self._slot():
-            return _png(self._run(self._draw(job)))
+            return _decoded(self._run(self._draw(job), self._time_limit(job)), job.media_type)
 
     async def render_async(self, job: RenderJob) -> bytes:
-        """The PNG of a job, awaited on the caller's event loop (no thread of it blocked)."""
+        """:meth:`render` awaited on the caller's event loop (no thread of it blocked)."""
         with self._slot():
             loop = self._loop_running()
             future = asyncio.run_coroutine_threadsafe(self._draw(job), loop)
+            limit = self._time_limit(job)
             try:
-                data_url = await asyncio.wait_for(asyncio.wrap_future(future), self.timeout)
+                data_url = await asyncio.wait_for(asyncio.wrap_future(future), limit)
             except TimeoutError:
                 future.cancel()
-                raise RendererUnavailableError(f"no picture within {self.timeout:g} s") from None
-            return _png(data_url)
+                raise RendererUnavailableError(f"no picture within {limit:g} s") from None
+            return _decoded(data_url, job.media_type)
 
     @contextlib.contextmanager
     def _slot(self) -> Iterator[None]:
@@ -269,10 +277,11 @@ def _connected(browser: Browser | None) -> bool:
     return browser is not None and browser.is_connected()
 
 
-def _png(data_url: str) -> bytes:
-    if not data_url.startswith(PNG):
-        raise RendererUnavailableError("the render page gave no PNG")
-    return base64.b64decode(data_url.removeprefix(PNG))
+def _decoded(data_url: str, media_type: str) -> bytes:
+    prefix = f"data:{media_type};base64,"
+    if not data_url.startswith(prefix):
+        raise RendererUnavailableError(f"the render page gave no {media_type}")
+    return base64.b64decode(data_url.removeprefix(prefix))
 
 
 async def _closed(page: Page) -> None:

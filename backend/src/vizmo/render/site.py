@@ -1,5 +1,6 @@
 """What the render pages' requests get, answered in-process (the pages load a made-up origin
-that never reaches the network): the web app's render page and assets from its build, each
+that never reaches the network; HTTPS, so that the page is a secure context, which WebCodecs'
+movie encoding needs): the web app's render page and assets from its build, each
 job's buffers from memory, and the kinematics of a job's waypoints (the markers), by the
 same function as the compute route's."""
 
@@ -16,7 +17,7 @@ import numpy as np
 from vizmo.render.job import RenderJob
 from vizmo.scene.positions import posed_bodies
 
-ORIGIN = "http://vizmo.render"
+ORIGIN = "https://vizmo.render"
 PAGE = "render.html"
 
 

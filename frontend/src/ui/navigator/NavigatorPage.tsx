@@ -28,6 +28,7 @@ import {
   getCampus,
   listCampuses,
   routeImage,
+  routeMovie,
   type Campus,
   type CampusSummary,
   type Mode,
@@ -38,6 +39,9 @@ import {
 import { navigate } from "../navigation";
 import { CampusMap } from "./CampusMap";
 import { MODE_COLORS } from "./campusMap";
+
+/** What the page shows beside the directions: the map, or the server's picture or movie. */
+type Shown = "map" | "picture" | "movie";
 
 const MODES: { value: Mode; label: string }[] = [
   { value: "walk", label: "Walk" },
@@ -78,8 +82,9 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
   const [answered, setAnswered] = useState<RoutesRequest | null>(null);
   const [chosen, setChosen] = useState(0);
   const [error, setError] = useState<string | null>(null);
-  const [shown, setShown] = useState<"map" | "picture">("map");
-  const [picture, setPicture] = useState<string | null>(null);
+  const [shown, setShown] = useState<Shown>("map");
+  /** The object URL of the chosen route's picture or movie, while one is shown. */
+  const [drawing, setDrawing] = useState<string | null>(null);
 
   useEffect(() => {
     listCampuses().then(setCampuses, (e: unknown) => setError(errorText(e)));
@@ -136,17 +141,31 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
     };
   }, [campus, start, goal, modes.join(","), preference, alternatives, wheelchair]);
 
-  // The chosen route drawn by the server's renderer, while the picture is shown.
+  // The chosen route drawn by the server's renderer, while its picture or movie is shown.
   useEffect(() => {
-    setPicture(null);
-    if (shown !== "picture" || answered === null || !routes?.[chosen]) return;
+    setDrawing(null);
+    if (shown === "map" || answered === null || !routes?.[chosen]) return;
     let url: string | null = null;
     let current = true;
-    routeImage({ ...answered, route: chosen, width: 1280, height: 800, camera: "top" })
+    const asked = { ...answered, route: chosen };
+    const drawn =
+      shown === "picture"
+        ? routeImage({ ...asked, width: 1280, height: 800, camera: "top" })
+        : routeMovie({
+            ...asked,
+            width: 960,
+            height: 540,
+            format: "mp4",
+            fps: 25,
+            seconds: null,
+            camera: "follow",
+            antialias: false,
+          });
+    drawn
       .then((blob) => {
         if (!current) return;
         url = URL.createObjectURL(blob);
-        setPicture(url);
+        setDrawing(url);
       })
       .catch((e: unknown) => current && setError(errorText(e)));
     return () => {
@@ -295,31 +314,43 @@ export function NavigatorPage({ campus: asked, me }: { campus: string | null; me
           m="xs"
           style={{ alignSelf: "flex-start" }}
           value={shown}
-          onChange={(v) => setShown(v as "map" | "picture")}
+          onChange={(v) => setShown(v as Shown)}
           data={[
             { value: "map", label: "Map" },
             { value: "picture", label: "Picture" },
+            { value: "movie", label: "Movie" },
           ]}
         />
-        {shown === "picture" &&
-          (picture === null ? (
-            <Text size="sm" p="md">
-              {routes === null
-                ? "Choose a start and a goal."
-                : routes.length === 0
-                  ? "No route to draw."
-                  : error === null
-                    ? "Drawing the route…"
-                    : "The picture could not be drawn."}
-            </Text>
-          ) : (
-            <img
-              data-testid="route-picture"
-              src={picture}
-              alt="the chosen route, drawn in 3D"
-              style={{ flex: 1, minHeight: 0, objectFit: "contain" }}
-            />
-          ))}
+        {shown !== "map" && drawing === null && (
+          <Text size="sm" p="md">
+            {routes === null
+              ? "Choose a start and a goal."
+              : routes.length === 0
+                ? "No route to draw."
+                : error === null
+                  ? `Drawing the route${shown === "movie" ? "'s movie (some seconds)" : ""}…`
+                  : `The ${shown} could not be drawn.`}
+          </Text>
+        )}
+        {shown === "picture" && drawing !== null && (
+          <img
+            data-testid="route-picture"
+            src={drawing}
+            alt="the chosen route, drawn in 3D"
+            style={{ flex: 1, minHeight: 0, objectFit: "contain" }}
+          />
+        )}
+        {shown === "movie" && drawing !== null && (
+          <video
+            data-testid="route-movie"
+            src={drawing}
+            controls
+            autoPlay
+            muted
+            loop
+            style={{ flex: 1, minHeight: 0, objectFit: "contain" }}
+          />
+        )}
         {shown === "map" && campus !== null && (
           <CampusMap
             campus={campus}

@@ -5,8 +5,10 @@ public is served without a login, each client within a rate limit; the others ne
 from __future__ import annotations
 
 import asyncio
-from typing import Annotated
+from collections.abc import Callable
+from typing import Annotated, Literal
 
+import numpy as np
 from fastapi import APIRouter, Depends, Query, Request, Response
 from pydantic import BaseModel, Field
 
@@ -20,16 +22,23 @@ from vizmo.navigator.directions import Kind, directions, summary
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
 from vizmo.navigator.scene import leg_points, route_scene
 from vizmo.render import View, scene_job
-from vizmo.render.job import MAX_SIDE, Camera
+from vizmo.render.follow import chase_cameras
+from vizmo.render.job import MAX_SIDE, MEDIA_TYPES, Camera, Movie, MovieFormat, RenderJob
 from vizmo.store import campuses
 
 router = APIRouter(prefix="/navigator", tags=["navigator"])
 ServicesDep = Annotated[Services, Depends(get_services)]
-PUBLIC_RATE = "navigator public rate"
+PUBLIC_RATE, DRAWING_RATE = "navigator public rate", "navigator public drawing rate"
+"""The services cache keys of the public rate limits: of calls, and of pictures drawn."""
+MOVIE_FRAMES_A_PICTURE = 25
+"""A movie's frames that count as one picture against the drawing rate limit."""
 PUBLIC_SIDE = 1920
 """The largest side of a picture drawn for a caller without a login (the renderer is
 shared: larger ones are for callers who logged in)."""
-"""The services cache key of the public rate limit."""
+MOVIE_SPEED = 50.0
+"""Metres of route a movie shows a second, when no length is asked for."""
+FOLLOW_BACK, FOLLOW_HEIGHT, FOLLOW_AHEAD = 70.0, 55.0, 20.0
+"""Where a movie's camera follows the traveller from: metres behind, above, and looked ahead."""
 
 
 class CampusSummary(BaseModel):
@@ -85,13 +94,23 @@ class PublicRequest(BaseModel):
     public: bool
 
 
-def _rate(services: Services) -> RateLimit:
-    limit = services.cache.get(PUBLIC_RATE)
+def _rate(services: Services, key: str = PUBLIC_RATE) -> RateLimit:
+    """The public rate limit (or, by ``key``, the drawing one)."""
+    limit = services.cache.get(key)
     if limit is None:  # two first calls at once: setdefault keeps one of their limits
-        made = RateLimit(services.settings.public_rate, services.settings.public_burst)
-        limit = services.cache.setdefault(PUBLIC_RATE, made)
+        settings = services.settings
+        made = (
+            RateLimit(settings.public_rate, settings.public_burst)
+            if key == PUBLIC_RATE
+            else RateLimit(settings.public_drawing_rate, settings.public_drawing_burst)
+        )
+        limit = services.cache.setdefault(key, made)
     found: RateLimit = limit
     return found
+
+
+def _client(request: Request) -> str:
+    return request.client.host if request.client else "unknown"
 
 
 def _summary(info: campuses.CampusInfo) -> CampusSummary:
@@ -111,7 +130,7 @@ def _versioned_campus(services: Services, request: Request, name: str) -> tuple[
     if identify(services, request) is None:
         if version is None or not version.public:
             raise not_authenticated()
-        _rate(services).take(request.client.host if request.client else "unknown")
+        _rate(services).take(_client(request))
     elif version is None:
         raise not_found(f"no campus {name!r}")
     key = f"campus:{name}"
@@ -208,11 +227,67 @@ def routes(body: RoutesRequest, request: Request, services: ServicesDep) -> Rout
     return RoutesResponse(routes=[_route_out(campus, r, start, goal) for r in found])
 
 
-class RouteImageRequest(RoutesRequest):
+class RouteDrawingRequest(RoutesRequest):
     route: int = Field(default=0, ge=0, le=2, description="which route found: 0 the best")
     width: int = Field(default=1280, ge=1, le=MAX_SIDE)
     height: int = Field(default=720, ge=1, le=MAX_SIDE)
+
+
+class RouteImageRequest(RouteDrawingRequest):
     camera: Camera = Field(default="top", description="a preset view")
+
+
+class RouteMovieRequest(RouteDrawingRequest):
+    width: int = Field(default=960, ge=16, le=3840)
+    height: int = Field(default=540, ge=16, le=2160)
+    format: MovieFormat = "mp4"
+    fps: int = Field(default=25, ge=1, le=60)
+    seconds: float | None = Field(
+        default=None,
+        gt=0,
+        le=60,
+        description=f"how long the movie lasts; by default {MOVIE_SPEED:g} m of route a second, "
+        "4 to 20 s",
+    )
+    camera: Camera | Literal["follow"] = Field(
+        default="follow",
+        description="'follow': behind the traveller and above it; or a preset view of the whole",
+    )
+    antialias: bool = Field(
+        default=False,
+        description="4x multisampling: smoother edges, about twice the time to draw",
+    )
+
+
+async def _route_drawn(
+    body: RouteDrawingRequest,
+    request: Request,
+    services: Services,
+    job_of: Callable[[Campus, Route], RenderJob],
+) -> bytes:
+    """The picture or movie ``job_of`` makes of the route asked for, drawn or from the cache;
+    one drawn for a caller without a login counts against the drawing rate limit."""
+    campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
+    anonymous = identify(services, request) is None
+    if max(body.width, body.height) > PUBLIC_SIDE and anonymous:
+        raise ApiError(422, "invalid", f"pictures larger than {PUBLIC_SIDE} px a side need a login")
+    key = f"route {version} {type(body).__name__} {body.model_dump_json()}"
+    found_before = services.pictures.get(key)
+    if found_before is not None:
+        return found_before
+    found = await asyncio.to_thread(_planned, campus, body)
+    if body.route >= len(found):
+        raise not_found(f"there are {len(found)} routes by these modes")
+    try:
+        job = await asyncio.to_thread(job_of, campus, found[body.route])
+    except ValueError as error:  # an outline trimesh cannot extrude
+        raise ApiError(422, "invalid", f"the campus cannot be drawn: {error}") from None
+    if anonymous:
+        frames = 0 if job.movie is None else len(job.movie.frames)
+        _rate(services, DRAWING_RATE).take(_client(request), 1 + frames / MOVIE_FRAMES_A_PICTURE)
+    picture = await drawn(services, job)
+    services.pictures.put(key, picture)
+    return picture
 
 
 @router.post(
@@ -224,23 +299,37 @@ class RouteImageRequest(RoutesRequest):
 )
 async def route_image(body: RouteImageRequest, request: Request, services: ServicesDep) -> Response:
     """Async, so that a request waiting for its picture holds no worker thread."""
-    campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
-    if max(body.width, body.height) > PUBLIC_SIDE and identify(services, request) is None:
-        raise ApiError(422, "invalid", f"pictures larger than {PUBLIC_SIDE} px a side need a login")
-    key = f"route {version} {body.model_dump_json()}"
-    png = services.pictures.get(key)
-    if png is None:
-        found = await asyncio.to_thread(_planned, campus, body)
-        if body.route >= len(found):
-            raise not_found(f"there are {len(found)} routes by these modes")
-        try:
-            environment, path = await asyncio.to_thread(
-                route_scene, campus, found[body.route], body.start
-            )
-        except ValueError as error:  # an outline trimesh cannot extrude
-            raise ApiError(422, "invalid", f"the campus cannot be drawn: {error}") from None
+
+    def job_of(campus: Campus, route: Route) -> RenderJob:
+        environment, path = route_scene(campus, route, body.start)
         view = View(body.width, body.height, body.camera, roadmap=False, grid=False)
-        job = await asyncio.to_thread(scene_job, environment, path=path, view=view)
-        png = await drawn(services, job)
-        services.pictures.put(key, png)
-    return Response(png, media_type="image/png")
+        return scene_job(environment, path=path, view=view)
+
+    return Response(await _route_drawn(body, request, services, job_of), media_type="image/png")
+
+
+@router.post(
+    "/routes/movie",
+    summary="An MP4 (H.264) or WebM (VP9) of a route being followed on the campus in 3D; the "
+    "same request is answered from a cache",
+    response_class=Response,
+    responses={200: {"content": {"video/mp4": {}, "video/webm": {}}}},
+)
+async def route_movie(body: RouteMovieRequest, request: Request, services: ServicesDep) -> Response:
+    def job_of(campus: Campus, route: Route) -> RenderJob:
+        seconds = body.seconds or min(max(route.distance / MOVIE_SPEED, 4.0), 20.0)
+        count = max(2, round(seconds * body.fps))
+        environment, path = route_scene(campus, route, body.start, frames=count)
+        preset = None if body.camera == "follow" else body.camera
+        view = View(body.width, body.height, preset, roadmap=False, ghosts=False, grid=False)
+        cameras = None
+        if body.camera == "follow":
+            track = np.column_stack([path.configs[0], np.zeros(count)])
+            cameras = chase_cameras(
+                track, back=FOLLOW_BACK, height=FOLLOW_HEIGHT, ahead=FOLLOW_AHEAD, window=body.fps
+            )
+        movie = Movie(body.format, body.fps, tuple(range(count)), cameras, body.antialias)
+        return scene_job(environment, path=path, view=view, movie=movie)
+
+    movie = await _route_drawn(body, request, services, job_of)
+    return Response(movie, media_type=MEDIA_TYPES[body.format])
