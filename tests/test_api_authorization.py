@@ -263,6 +263,16 @@ ACCOUNT_ROUTES = [
             f"{API}/navigator/routes/image", json={**ROUTE, "width": 64, "height": 48}
         ),
     ),
+    Route(
+        "POST",
+        f"{API}/navigator/routes/movie",
+        USER,
+        200,
+        lambda c, t: c.post(
+            f"{API}/navigator/routes/movie",
+            json={**ROUTE, "width": 64, "height": 48, "fps": 4, "seconds": 1},
+        ),
+    ),
 ]
 
 
