@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from vizmo.model import Mesh
 from vizmo.navigator.campus import (
     FOOT,
     Campus,
@@ -25,7 +26,15 @@ from vizmo.navigator.campus import (
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.navigator.directions import Kind, directions, duration_text, metres, summary, turn_words
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
-from vizmo.navigator.scene import STEP, along, ribbon, route_scene
+from vizmo.navigator.scene import (
+    BUILDING_RGB,
+    PLACE_RGB,
+    STEP,
+    along,
+    prisms,
+    route_scene,
+    strips,
+)
 
 CAMPUS = demo_campus()
 
@@ -280,9 +289,12 @@ def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
     buildings = [p for p in CAMPUS.places if p.footprint]
     legs = [name for name in environment.meshes if name.startswith("leg")]
     assert len(legs) == len(found.legs) == 3
-    assert all(f"{p.id}.g" in environment.meshes for p in buildings)
-    library = environment.meshes["library.g"]
-    assert library.bounds[1][2] == pytest.approx(CAMPUS.place("library").height)
+    # The places in one body a colour, every footprint extruded to its height.
+    placed = [m for name, m in environment.meshes.items() if name.startswith("places")]
+    assert len(placed) == len({PLACE_RGB.get(p.kind, BUILDING_RGB) for p in buildings}) > 1
+    corners = sum(len(p.footprint) - (p.footprint[0] == p.footprint[-1]) for p in buildings)
+    assert sum(len(m.vertices) for m in placed) == 2 * corners  # ground and roof rings
+    assert max(m.bounds[1][2] for m in placed) == max(p.height for p in buildings)
     assert environment.robots[0].bodies[0].mesh == "traveller.g"
     frames = path.configs[0]
     start, goal = (
@@ -291,15 +303,51 @@ def test_a_route_becomes_a_scene_with_a_traveller_along_it() -> None:
     assert frames[0].tolist() == list(start) and frames[-1].tolist() == list(goal)
     steps = np.hypot(*np.diff(frames, axis=0).T)
     assert steps.max() <= STEP + 1e-9 and len(frames) >= found.distance / STEP
-    # A way of no length (two junctions at one point) has no ribbon, and spoils nothing.
+    # A way of no length (two junctions at one point) has no strip, and spoils nothing.
     junctions = list(CAMPUS.junctions)
     first = CAMPUS.ways[0]
     junctions[first.target] = junctions[first.target].model_copy(
         update={"x": junctions[first.source].x, "y": junctions[first.source].y}
     )
     squeezed = CAMPUS.model_copy(update={"junctions": junctions})
-    assert ribbon([(0.0, 0.0), (0.0, 0.0)], 3.0, 0.0) is None
+    assert strips([[(0.0, 0.0), (0.0, 0.0)], [(1.0, 1.0)]], 3.0, 0.0) is None
     assert route_scene(squeezed, found, "library")[0].meshes["roads.g"].faces.size
+
+
+def _normals(mesh: Mesh) -> np.ndarray:
+    a, b, c = (mesh.vertices[mesh.faces[:, k]] for k in range(3))
+    return np.cross(b - a, c - a)
+
+
+def test_strips_lie_flat_along_their_lines_and_cover_the_outside_of_bends() -> None:
+    straight = strips([[(0.0, 0.0), (10.0, 0.0)]], 2.0, 0.5)
+    assert straight is not None
+    assert straight.bounds.tolist() == [[-1.0, -1.0, 0.5], [11.0, 1.0, 0.5]]
+    bend = strips([[(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)]], 2.0, 0.0)
+    assert bend is not None and len(bend.faces) == 4
+    assert np.all(_normals(bend)[:, 2] > 0)  # facing up, seen from above
+    # The bend's outer corner (11, -1) is covered: it lies on a triangle of the strip.
+    a, b, c = (bend.vertices[bend.faces[:, k], :2] for k in range(3))
+    assert any(np.allclose(v, (11.0, -1.0)) for v in np.concatenate([a, b, c]))
+
+
+@pytest.mark.parametrize("winding", [1, -1])
+def test_prisms_have_a_roof_and_outward_walls_whichever_way_a_footprint_winds(
+    winding: int,
+) -> None:
+    square = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)][::winding]
+    ell = [(10.0, 0.0), (16.0, 0.0), (16.0, 2.0), (12.0, 2.0), (12.0, 6.0), (10.0, 6.0)]
+    mesh = prisms([square, [*ell, ell[0]][::winding]], [3.0, 0.0])
+    assert len(mesh.faces) == (2 + 2 * 4) + (4 + 2 * 6)
+    normals = _normals(mesh)
+    roofs = np.all(mesh.vertices[mesh.faces][:, :, 2] > 0, axis=1) & (normals[:, 2] != 0)
+    assert roofs.sum() == 2 + 4 and np.all(normals[roofs, 2] > 0)
+    # Each wall faces away from a point inside its footprint that sees every wall of it.
+    walls = ~roofs
+    centre = mesh.vertices[mesh.faces[walls]].mean(axis=1)[:, :2]
+    inside = np.where(centre[:, :1] < 8, [2.0, 2.0], [11.0, 1.0])
+    assert np.all(np.einsum("ij,ij->i", normals[walls, :2], centre - inside) > 0)
+    assert mesh.bounds[1][2] == 3.0 and np.isclose(mesh.vertices[12:, 2].max(), 0.1)
 
 
 def test_points_along_a_polyline_are_evenly_spaced() -> None:

@@ -14,6 +14,7 @@ import threading
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ from vizmo.render import (
 )
 from vizmo.render.cache import PictureCache
 from vizmo.render.job import CameraState, Movie
-from vizmo.render.site import answer
+from vizmo.render.site import Answer, answer
 
 ROBOT = np.array([255, 140, 0])
 """The narrow demo's robot colour (1, 0.55, 0), lit."""
@@ -150,14 +151,14 @@ def test_what_cannot_draw_says_so(tmp_path: Path) -> None:
 def test_the_pages_requests_are_answered_in_process() -> None:
     demo = narrow()
     job = scene_job(demo.environment, queries=demo.queries)
-    jobs = {job.id: job}
+    jobs = {"d1": job}
     page = answer("GET", "/render", b"", jobs, SOURCE_FRONTEND)
     assert page.status == 200 and b"<html" in page.body.lower()
     assert answer("GET", "/assets/../render.html", b"", jobs, SOURCE_FRONTEND).status == 404
-    blob = answer("GET", f"/blob/{job.id}/mesh0", b"", jobs, SOURCE_FRONTEND)
+    blob = answer("GET", "/blob/d1/mesh0", b"", jobs, SOURCE_FRONTEND)
     assert blob.status == 200 and blob.body == job.blobs["mesh0"]
     assert answer("GET", "/blob/nope/mesh0", b"", jobs, SOURCE_FRONTEND).status == 404
-    url = f"/api/v1/workspaces/{job.id}/compute/kinematics"
+    url = "/api/v1/workspaces/d1/compute/kinematics"
     posed = answer(
         "POST", url, json.dumps({"robots": {"0": [[0.0] * 6]}}).encode(), jobs, SOURCE_FRONTEND
     )
@@ -265,3 +266,31 @@ def test_vizmo_snapshot_writes_a_movie_of_the_path(tmp_path: Path) -> None:
         [*command, "--out", str(tmp_path / "x.webm")], capture_output=True, text=True, check=False
     )
     assert pathless.returncode == 2 and "a movie plays a path: give --path" in pathless.stderr
+
+
+def test_another_view_of_the_scene_drawn_last_is_drawn_as_if_loaded_anew(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    demo, other = crossing(), narrow()
+    view = View(320, 180, ghosts=False)
+    job = scene_job(demo.environment, path=demo.path, view=view)
+    later = scene_job(demo.environment, path=demo.path, view=dataclasses.replace(view, frame=50))
+    fetched: list[str] = []
+
+    def counted(method: str, path: str, *rest: Any) -> Answer:
+        fetched.append(path)
+        return answer(method, path, *rest)
+
+    monkeypatch.setattr("vizmo.render.pool.answer", counted)
+    with Renderer(SOURCE_FRONTEND) as one_page:
+        loaded = one_page.render(job)
+        assert any(p.startswith("/blob/") for p in fetched)
+        fetched.clear()
+        assert one_page.render(job) == loaded  # the scene kept: the same picture
+        moved = one_page.render(later)
+        assert fetched == []  # and nothing of it fetched again
+        assert moved != loaded
+        one_page.render(scene_job(other.environment, queries=other.queries, view=view))
+        assert one_page.render(later) == moved  # loaded anew after another scene
+        assert one_page.render(job) == loaded  # and the frame and camera fit go back
+    assert job.scene_key == later.scene_key != scene_job(other.environment).scene_key

@@ -53,13 +53,27 @@ function blobToDataUrl(blob: Blob): Promise<string> {
   });
 }
 
+/** The `sceneKey` of the scene the view holds: a request for another view of it (a frame, a
+ * camera, a size) is drawn without loading it again. */
+let loadedKey: string | null = null;
+
+async function load(request: RenderRequest): Promise<void> {
+  loadedKey = null;
+  const scene = await sceneOf(request);
+  bufferBytes = scene.bytes;
+  viewer.load(scene);
+  if (request.workspace && scene.document.queries.length > 0 && scene.files.env) {
+    viewer.setQueryMarkers(await queryMarkers(request.workspace, scene.files.env, scene.document));
+  }
+  loadedKey = request.sceneKey ?? null;
+}
+
 async function render(request: RenderRequest): Promise<string> {
   container.style.width = `${request.width}px`;
   container.style.height = `${request.height}px`;
   viewer.resize();
-  const scene = await sceneOf(request);
-  bufferBytes = scene.bytes;
-  viewer.load(scene);
+  const again = request.sceneKey !== undefined && request.sceneKey === loadedKey;
+  if (!again) await load(request);
   viewer.setLayerVisible("roadmap", request.roadmap ?? true);
   viewer.setGhosts({ show: request.ghosts ?? true, every: request.ghostEvery ?? 10 });
   viewer.setHelpers({ grid: request.grid ?? true });
@@ -67,12 +81,10 @@ async function render(request: RenderRequest): Promise<string> {
   viewer.setBackground(
     request.background === undefined ? BACKGROUND_COLOR : hexToRgb(request.background),
   );
-  if (request.workspace && scene.document.queries.length > 0 && scene.files.env) {
-    viewer.setQueryMarkers(await queryMarkers(request.workspace, scene.files.env, scene.document));
-  }
   viewer.control((p) => p.go(request.frame ?? 0));
   if (typeof request.camera === "string") viewer.presetView(request.camera);
   else if (request.camera !== undefined) viewer.restoreCamera(request.camera);
+  else if (again) viewer.presetView("iso"); // the fit that loading gives
   const drawn =
     request.movie === undefined
       ? await viewer.screenshot(request.width, request.height)

@@ -22,6 +22,9 @@ export interface RenderRequest {
   files?: { env?: string | null; map?: string | null; path?: string | null; query?: string | null };
   /** A scene given whole instead of by files. */
   scene?: SceneSource;
+  /** What the scene is (a digest of it): the page keeps the last one it loaded, and draws
+   * another view of the same without loading it again. */
+  sceneKey?: string;
   width: number;
   height: number;
   /** The path frame the robots stand at (default 0). */

@@ -86,6 +86,35 @@ export function flipRows(
   return out;
 }
 
+/** The last capture's render target of each renderer, kept for the next capture of the same
+ * size: allocating a multisampled target costs a software GL about a tenth of a frame, and a
+ * movie or the server's renderer captures the same size again and again. Only targets of at
+ * most {@link KEPT_PIXELS} are kept (a 4x multisampled 8K one would hold a gigabyte). */
+const targets = new WeakMap<THREE.WebGLRenderer, THREE.WebGLRenderTarget>();
+const KEPT_PIXELS = 2560 * 1600;
+
+function captureTarget(
+  renderer: THREE.WebGLRenderer,
+  size: Size,
+  samples: number,
+): THREE.WebGLRenderTarget {
+  const kept = targets.get(renderer);
+  if (
+    kept !== undefined &&
+    kept.width === size.width &&
+    kept.height === size.height &&
+    kept.samples === samples &&
+    kept.texture.colorSpace === renderer.outputColorSpace
+  )
+    return kept;
+  kept?.dispose();
+  targets.delete(renderer);
+  const target = new THREE.WebGLRenderTarget(size.width, size.height, { samples });
+  target.texture.colorSpace = renderer.outputColorSpace;
+  if (size.width * size.height <= KEPT_PIXELS) targets.set(renderer, target);
+  return target;
+}
+
 /**
  * Renders the scene offscreen at width×height (clamped to the largest texture size) and returns
  * its pixels. `region`, in CSS pixels of the on-screen view of size `viewSize` (the renderer's
@@ -115,8 +144,7 @@ export function renderToPixels(
     size.width / size.height,
     region,
   );
-  const target = new THREE.WebGLRenderTarget(size.width, size.height, { samples });
-  target.texture.colorSpace = renderer.outputColorSpace;
+  const target = captureTarget(renderer, size, samples);
   const pixels = new Uint8Array(size.width * size.height * 4);
   const previousTarget = renderer.getRenderTarget();
   const previousFace = renderer.getActiveCubeFace();
@@ -143,7 +171,7 @@ export function renderToPixels(
       camera.clearViewOffset();
     }
     renderer.setRenderTarget(previousTarget, previousFace, previousLevel);
-    target.dispose();
+    if (targets.get(renderer) !== target) target.dispose();
   }
   return new ImageData(flipRows(pixels, size.width, size.height), size.width, size.height);
 }

@@ -1,6 +1,6 @@
 """A campus and a route as a Vizmo scene, for the renderer to draw: the ground, the ways as
-flat ribbons (roads wide, paths narrow), the buildings' footprints extruded to their heights,
-each leg of the route as a ribbon in its mode's colour, and a traveller that follows the
+flat strips (roads wide, paths narrow), the buildings' footprints extruded to their heights,
+each leg of the route as a strip in its mode's colour, and a traveller that follows the
 route (its path, so the picture shows its trail and a movie its trip).
 
 Campus metres map to scene units as they are: x east, y north, z up. Meshes are given in
@@ -9,8 +9,8 @@ world coordinates (no recentring), every body at the identity.
 
 from __future__ import annotations
 
+import mapbox_earcut
 import numpy as np
-import shapely.geometry
 import trimesh
 
 from vizmo.model import (
@@ -26,7 +26,7 @@ from vizmo.model import (
     Path,
     Recenter,
 )
-from vizmo.navigator.campus import Campus, Mode, PlaceKind, Point
+from vizmo.navigator.campus import Campus, Mode, Place, PlaceKind, Point
 from vizmo.navigator.routing import Route, Step
 
 MODE_RGB = {
@@ -40,17 +40,15 @@ MODE_RGB = {
 BUILDING_RGB = (0.78, 0.76, 0.72)
 PLACE_RGB = {PlaceKind.PARKING: (0.93, 0.93, 0.9), PlaceKind.LANDMARK: (0.7, 0.85, 0.7)}
 ROAD_WIDTH, PATH_WIDTH, ROUTE_WIDTH = 8.0, 3.0, 4.0
-ROUTE_LIFT = 0.3
-"""How far above the ways the route's ribbons lie, so that they are drawn over them."""
+ROAD_Z, PATH_Z, ROUTE_LIFT = 0.05, 0.1, 0.3
+"""The heights of the ways' strips and the route's: paths over roads where they cross, the
+route over both."""
 STEP = 5.0
 """Metres between the traveller's frames along the route."""
 MARGIN = 20.0
 
 
-def _mesh(made: object) -> Mesh:
-    """A trimesh result as the model's mesh (trimesh's builders are typed loosely)."""
-    if not isinstance(made, trimesh.Trimesh):
-        raise ValueError("an outline that makes no single mesh")
+def _mesh(made: trimesh.Trimesh) -> Mesh:
     return Mesh(vertices=np.asarray(made.vertices), faces=np.asarray(made.faces))
 
 
@@ -60,31 +58,61 @@ def _moved(x: float, y: float, z: float) -> np.ndarray:
     return matrix
 
 
-def _extruded(outline: shapely.geometry.Polygon, height: float, z: float = 0.0) -> Mesh:
-    return _mesh(trimesh.creation.extrude_polygon(outline, height, transform=_moved(0.0, 0.0, z)))
+def strips(lines: list[list[Point]], width: float, z: float) -> Mesh | None:
+    """Flat strips of ``width`` along polylines at height ``z``, facing up: a rectangle for
+    each segment, reaching ``width / 2`` past its ends so that the rectangles of a bend
+    overlap (no gap on its outer side). Vectorized over every segment of every line, as a
+    real campus has ten thousand ways. None when no segment has a length."""
+    parts = [np.asarray(line, np.float64) for line in lines if len(line) > 1]
+    if not parts:
+        return None
+    ends = np.concatenate([np.stack([p[:-1], p[1:]], axis=1) for p in parts])  # (S, 2, 2)
+    along = ends[:, 1] - ends[:, 0]
+    length = np.hypot(along[:, 0], along[:, 1])
+    kept = length > 1e-9
+    if not kept.any():
+        return None
+    ends, unit = ends[kept], along[kept] / length[kept, None]
+    half = width / 2
+    left = np.column_stack([-unit[:, 1], unit[:, 0]]) * half
+    back, front = ends[:, 0] - unit * half, ends[:, 1] + unit * half
+    corners = np.stack([back - left, front - left, front + left, back + left], axis=1)
+    vertices = np.column_stack([corners.reshape(-1, 2), np.full(len(corners) * 4, z)])
+    first = 4 * np.arange(len(corners))[:, None]
+    faces = np.concatenate([first + [0, 1, 2], first + [0, 2, 3]])
+    return Mesh(vertices=vertices, faces=faces)
 
 
-def ribbon(points: list[Point], width: float, z: float) -> Mesh | None:
-    """A flat strip of ``width`` along a polyline, at height ``z`` (its joints mitred by
-    shapely's buffer, flat-capped); None for a polyline of no length, which has no strip."""
-    line = shapely.geometry.LineString(points)
-    outline = line.buffer(width / 2, cap_style="flat", join_style="mitre")
-    return None if outline.is_empty else _extruded(outline, 0.05, z)
-
-
-def prism(footprint: list[Point], height: float) -> Mesh:
-    """A footprint extruded to ``height`` (a flat slab for a place without one)."""
-    return _extruded(shapely.geometry.Polygon(footprint), max(height, 0.1))
+def prisms(footprints: list[list[Point]], heights: list[float]) -> Mesh:
+    """Footprints extruded from the ground to their heights (at least 0.1 m): a roof
+    triangulated by earcut and a wall quad for each edge, outward whichever way a footprint
+    winds."""
+    vertices: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
+    count = 0
+    for footprint, height in zip(footprints, heights, strict=True):
+        ring = np.asarray(footprint, np.float64)
+        if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
+            ring = ring[:-1]
+        x, y = ring[:, 0], ring[:, 1]
+        if np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)) < 0:
+            ring = ring[::-1]  # counter-clockwise seen from above
+        n, top = len(ring), max(height, 0.1)
+        roof = mapbox_earcut.triangulate_float64(ring, np.array([n], np.uint32)).reshape(-1, 3)
+        k = np.arange(n)
+        nxt = (k + 1) % n
+        walls = np.concatenate(
+            [np.column_stack([k, nxt, n + nxt]), np.column_stack([k, n + nxt, n + k])]
+        )
+        vertices += [np.column_stack([ring, np.zeros(n)]), np.column_stack([ring, np.full(n, top)])]
+        faces += [roof + n + count, walls + count]
+        count += 2 * n
+    return Mesh(vertices=np.concatenate(vertices), faces=np.concatenate(faces))
 
 
 def _obstacle(mesh: str, rgb: tuple[float, float, float]) -> MultiBody:
     body = Body(mesh=mesh, color=(*rgb, 1.0), recenter=Recenter.NONE)
     return MultiBody(kind=MultiBodyKind.PASSIVE, bodies=[body])
-
-
-def _merged(meshes: list[Mesh]) -> Mesh:
-    parts = [trimesh.Trimesh(m.vertices, m.faces, process=False) for m in meshes]
-    return _mesh(trimesh.util.concatenate(parts))
 
 
 def _frame(campus: Campus) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -107,28 +135,28 @@ def route_scene(
     multibodies = [_obstacle("ground.g", (0.85, 0.87, 0.84))]
 
     kinds = (
-        ("roads.g", True, ROAD_WIDTH, (0.55, 0.57, 0.6)),
-        ("paths.g", False, PATH_WIDTH, (0.95, 0.95, 0.92)),
+        ("roads.g", True, ROAD_WIDTH, ROAD_Z, (0.55, 0.57, 0.6)),
+        ("paths.g", False, PATH_WIDTH, PATH_Z, (0.95, 0.95, 0.92)),
     )
-    for name, road, width, rgb in kinds:
-        ribbons = [
-            ribbon(campus.way_points(w), width, 0.0)
-            for w in campus.ways
-            if (Mode.CAR in w.modes) == road
-        ]
-        found = [r for r in ribbons if r is not None]
-        if found:
-            meshes[name] = _merged(found)
+    for name, road, width, z, rgb in kinds:
+        lines = [campus.way_points(w) for w in campus.ways if (Mode.CAR in w.modes) == road]
+        drawn = strips(lines, width, z)
+        if drawn is not None:
+            meshes[name] = drawn
             multibodies.append(_obstacle(name, rgb))
+    # One body for all the places of a colour: a real campus has a thousand buildings, and a
+    # body each would cost the page a draw call each.
+    placed: dict[tuple[float, float, float], list[Place]] = {}
     for place in campus.places:
         if len(place.footprint) > 2:
-            name = f"{place.id}.g"
-            meshes[name] = prism(place.footprint, place.height)
-            multibodies.append(_obstacle(name, PLACE_RGB.get(place.kind, BUILDING_RGB)))
+            placed.setdefault(PLACE_RGB.get(place.kind, BUILDING_RGB), []).append(place)
+    for k, (rgb, places) in enumerate(placed.items()):
+        meshes[f"places{k}.g"] = prisms([p.footprint for p in places], [p.height for p in places])
+        multibodies.append(_obstacle(f"places{k}.g", rgb))
     track: list[Point] = [campus.junction_by_id[campus.place(start).junction].point]
     for k, leg in enumerate(route.legs):
         points = leg_points(campus, leg.start, leg.steps)
-        drawn = ribbon(points, ROUTE_WIDTH, ROUTE_LIFT)
+        drawn = strips([points], ROUTE_WIDTH, ROUTE_LIFT)
         if drawn is not None:
             meshes[f"leg{k}.g"] = drawn
             multibodies.append(_obstacle(f"leg{k}.g", MODE_RGB[leg.mode]))

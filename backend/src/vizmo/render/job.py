@@ -4,8 +4,10 @@ waypoint markers' kinematics), and how to frame and size it."""
 
 from __future__ import annotations
 
-import uuid
-from dataclasses import dataclass, field
+import hashlib
+import json
+from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Literal, get_args
 
 from vizmo.model import Environment, Path, QuerySet, Roadmap
@@ -113,35 +115,46 @@ class RenderJob:
     environment: Environment
     document: dict[str, Any]
     blobs: dict[str, bytes]
-    """Buffer name -> bytes; the document's buffers name them as ``/blob/{id}/{name}``."""
+    """Buffer name -> bytes; each drawing's request names them (see :meth:`request`)."""
     buffers: dict[str, Any]
     view: View
     movie: Movie | None = None
-    id: str = field(default_factory=lambda: uuid.uuid4().hex)
+
+    @cached_property
+    def scene_key(self) -> str:
+        """A digest of what the scene is (its document and buffers): a page that drew this
+        scene last draws another view of it without loading it again."""
+        digest = hashlib.sha256(json.dumps(self.document, sort_keys=True).encode())
+        digest.update(json.dumps(self.buffers, sort_keys=True).encode())
+        for name in sorted(self.blobs):
+            digest.update(f"{name}:{len(self.blobs[name])}:".encode())
+            digest.update(self.blobs[name])
+        return digest.hexdigest()
 
     @property
     def media_type(self) -> str:
         """What the page gives back: a PNG, or the movie's MP4 or WebM."""
         return "image/png" if self.movie is None else self.movie.media_type
 
-    def url(self, name: str) -> str:
-        return f"/blob/{self.id}/{name}"
+    def request(self, drawing: str) -> dict[str, Any]:
+        """The render page's request (``window.__vizmoRender``) for one drawing of the job:
+        the scene given whole, its buffers at ``/blob/{drawing}/{name}``; the drawing's id
+        stands for the workspace, so that the markers' kinematics calls name it."""
 
-    def request(self) -> dict[str, Any]:
-        """The render page's request (``window.__vizmoRender``): the scene given whole; the
-        job's id stands for the workspace, so that the markers' kinematics calls name it."""
+        def url(name: str) -> str:
+            return f"/blob/{drawing}/{name}"
+
         buffers = {
-            "meshes": {key: self.url(name) for key, name in self.buffers["meshes"].items()},
+            "meshes": {key: url(name) for key, name in self.buffers["meshes"].items()},
             **{
-                k: (None if v is None else self.url(v))
-                for k, v in self.buffers.items()
-                if k != "meshes"
+                k: (None if v is None else url(v)) for k, v in self.buffers.items() if k != "meshes"
             },
         }
         view = self.view
         request: dict[str, Any] = {
-            "workspace": self.id,
+            "workspace": drawing,
             "scene": {"document": self.document, "buffers": buffers, "files": {"env": "scene"}},
+            "sceneKey": self.scene_key,
             "width": view.width,
             "height": view.height,
             "frame": view.frame,

@@ -18,7 +18,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import contextlib
-import dataclasses
 import threading
 import uuid
 from collections.abc import Coroutine, Iterator
@@ -238,25 +237,25 @@ class Renderer:
         finally:
             self._slots.release()
 
-    async def _draw(self, asked: RenderJob) -> str:
-        job = dataclasses.replace(asked, id=uuid.uuid4().hex)  # one job drawn twice at once
-        self._jobs[job.id] = job
+    async def _draw(self, job: RenderJob) -> str:
+        drawing = uuid.uuid4().hex  # its own id: one job may be drawn twice at once
+        self._jobs[drawing] = job
         try:
             async with self._drawing:
                 try:
-                    return await self._on_a_page(job)
+                    return await self._on_a_page(job, drawing)
                 except _CrashedError:  # once more, on a new page (in a new browser if it died)
                     try:
-                        return await self._on_a_page(job)
+                        return await self._on_a_page(job, drawing)
                     except _CrashedError as crash:
                         raise RendererUnavailableError(f"the picture failed: {crash}") from None
         finally:
-            del self._jobs[job.id]
+            del self._jobs[drawing]
 
-    async def _on_a_page(self, job: RenderJob) -> str:
+    async def _on_a_page(self, job: RenderJob, drawing: str) -> str:
         page = self._spare.pop() if self._spare else await self._new_page()
         try:
-            result: str = await page.evaluate("r => window.__vizmoRender(r)", job.request())
+            result: str = await page.evaluate("r => window.__vizmoRender(r)", job.request(drawing))
         except Error as error:
             if page in self._crashed or page.is_closed() or not _connected(self._browser):
                 self._crashed.discard(page)
