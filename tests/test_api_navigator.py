@@ -32,9 +32,9 @@ ROUTES = f"{API}/navigator/routes"
 
 @pytest.fixture
 def app(tmp_path: Path, database_url: str | None, fast_passwords: None) -> Iterator[Api]:
-    """The app on each database, the demo campus stored, a public rate of 2 calls at once and
+    """The app on each database, the demo campus stored, a public rate of 3 calls at once and
     1 picture drawn."""
-    settings = {"public_burst": 2, "public_rate": 1, "public_drawing_burst": 1}
+    settings = {"public_burst": 3, "public_rate": 1, "public_drawing_burst": 1}
     with Api(make_app(tmp_path / "data", database_url, public_drawing_rate=1, **settings)) as api:
         assert seed_campus(api.app.state.services)
         assert not seed_campus(api.app.state.services)  # once only
@@ -120,8 +120,8 @@ def test_a_public_campus_needs_no_login_and_keeps_each_client_to_a_rate(app: Api
     made = app.admin.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
     assert made.status_code == 200 and made.json()["public"] is True
     assert [c["name"] for c in anonymous.get(f"{API}/navigator/campuses").json()] == [CAMPUS]
-    # Two at once (the burst), then one a minute: the third call waits.
-    assert [anonymous.post(ROUTES, json=body).status_code for _ in range(2)] == [200, 200]
+    # Three at once (the burst), then one a minute: the fourth call waits.
+    assert [anonymous.post(ROUTES, json=body).status_code for _ in range(3)] == [200] * 3
     limited = anonymous.post(ROUTES, json=body)
     assert error_of(limited, 429)["error"] == "rate_limited"
     assert 1 <= int(limited.headers["Retry-After"]) <= 60
@@ -208,12 +208,16 @@ def test_a_route_comes_as_a_movie_of_the_traveller_following_it(app: Api) -> Non
     assert mp4_track(mp4.content) == Mp4Track(codec="avc1", width=320, height=180, frames=frames)
     assert client.post(movie, json={**body, "format": "gif"}).status_code == 422
     assert client.post(movie, json={**body, "seconds": 61}).status_code == 422
+    too_long = client.post(movie, json={**body, "seconds": 40, "fps": 50})
+    assert "more than 1800 frames" in error_of(too_long, 422)["message"]
     # Without a login, a movie counts against the drawing rate: the one picture of the burst.
     app.admin.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": True})
     anonymous = app.anonymous()
+    long = anonymous.post(movie, json={**body, "seconds": 30, "fps": 30})  # 900 frames
+    assert error_of(long, 422)["message"] == "movies of more than 600 frames need a login"
     assert anonymous.post(movie, json={**body, "fps": 5}).status_code == 200
     refused = anonymous.post(movie, json={**body, "fps": 6})
-    assert "too many requests" in error_of(refused, 429)["message"]
+    assert "too many pictures drawn" in error_of(refused, 429)["message"]
 
 
 def _colour_pixels(png: bytes, rgb: tuple[float, float, float]) -> int:

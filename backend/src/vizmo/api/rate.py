@@ -18,13 +18,18 @@ back with a full bucket, as after a quiet while)."""
 
 class RateLimit:
     def __init__(
-        self, per_minute: int, burst: int, clock: Callable[[], float] = time.monotonic
+        self,
+        per_minute: int,
+        burst: int,
+        clock: Callable[[], float] = time.monotonic,
+        what: str = "requests",
     ) -> None:
         if per_minute <= 0 or burst < 1:
             raise ValueError("a rate limit needs calls a minute > 0 and a burst of at least 1")
         self.rate = per_minute / 60.0
         self.burst = float(burst)
-        self.clock = clock
+        self.clock, self.what = clock, what
+        """What is counted, as a refusal names it."""
         self.buckets: OrderedDict[str, tuple[float, float]] = OrderedDict()
         """Client -> (tokens, when counted), the least recently seen first."""
         self.lock = threading.Lock()
@@ -46,7 +51,7 @@ class RateLimit:
             raise ApiError(
                 429,
                 "rate_limited",
-                f"too many requests from this client: try again in {wait} s",
+                f"too many {self.what} for this client: try again in {wait} s",
                 detail={"retry_after": wait},
                 headers={"Retry-After": str(wait)},
             )

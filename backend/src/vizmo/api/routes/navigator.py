@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 from fastapi import APIRouter, Depends, Query, Request, Response
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, model_validator
 
 from vizmo.api.auth import AdminDep, identify
 from vizmo.api.pictures import drawn
@@ -23,7 +23,15 @@ from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingErro
 from vizmo.navigator.scene import leg_points, route_scene
 from vizmo.render import View, scene_job
 from vizmo.render.follow import chase_cameras
-from vizmo.render.job import MAX_SIDE, MEDIA_TYPES, Camera, Movie, MovieFormat, RenderJob
+from vizmo.render.job import (
+    MAX_MOVIE_FRAMES,
+    MAX_SIDE,
+    MEDIA_TYPES,
+    Camera,
+    Movie,
+    MovieFormat,
+    RenderJob,
+)
 from vizmo.store import campuses
 
 router = APIRouter(prefix="/navigator", tags=["navigator"])
@@ -35,8 +43,11 @@ MOVIE_FRAMES_A_PICTURE = 25
 PUBLIC_SIDE = 1920
 """The largest side of a picture drawn for a caller without a login (the renderer is
 shared: larger ones are for callers who logged in)."""
-MOVIE_SPEED = 50.0
-"""Metres of route a movie shows a second, when no length is asked for."""
+MOVIE_SPEED, MOVIE_SECONDS = 50.0, (4.0, 20.0)
+"""Metres of route a movie shows a second when no length is asked for, and the shortest and
+longest it then lasts."""
+PUBLIC_MOVIE_FRAMES = 600
+"""The most frames of a movie drawn for a caller without a login."""
 FOLLOW_BACK, FOLLOW_HEIGHT, FOLLOW_AHEAD = 70.0, 55.0, 20.0
 """Where a movie's camera follows the traveller from: metres behind, above, and looked ahead."""
 
@@ -102,7 +113,9 @@ def _rate(services: Services, key: str = PUBLIC_RATE) -> RateLimit:
         made = (
             RateLimit(settings.public_rate, settings.public_burst)
             if key == PUBLIC_RATE
-            else RateLimit(settings.public_drawing_rate, settings.public_drawing_burst)
+            else RateLimit(
+                settings.public_drawing_rate, settings.public_drawing_burst, what="pictures drawn"
+            )
         )
         limit = services.cache.setdefault(key, made)
     found: RateLimit = limit
@@ -232,6 +245,12 @@ class RouteDrawingRequest(RoutesRequest):
     width: int = Field(default=1280, ge=1, le=MAX_SIDE)
     height: int = Field(default=720, ge=1, le=MAX_SIDE)
 
+    def needs_login(self) -> str | None:
+        """Why the renderer, which is shared, draws this only for a caller who logged in."""
+        if max(self.width, self.height) > PUBLIC_SIDE:
+            return f"pictures larger than {PUBLIC_SIDE} px a side need a login"
+        return None
+
 
 class RouteImageRequest(RouteDrawingRequest):
     camera: Camera = Field(default="top", description="a preset view")
@@ -247,7 +266,7 @@ class RouteMovieRequest(RouteDrawingRequest):
         gt=0,
         le=60,
         description=f"how long the movie lasts; by default {MOVIE_SPEED:g} m of route a second, "
-        "4 to 20 s",
+        f"{MOVIE_SECONDS[0]:g} to {MOVIE_SECONDS[1]:g} s",
     )
     camera: Camera | Literal["follow"] = Field(
         default="follow",
@@ -257,6 +276,22 @@ class RouteMovieRequest(RouteDrawingRequest):
         default=False,
         description="4x multisampling: smoother edges, about twice the time to draw",
     )
+
+    @model_validator(mode="after")
+    def _frames_fit(self) -> RouteMovieRequest:
+        if self.most_frames > MAX_MOVIE_FRAMES:
+            raise ValueError(f"fps x seconds makes more than {MAX_MOVIE_FRAMES} frames")
+        return self
+
+    @property
+    def most_frames(self) -> int:
+        """The frames the movie may have, whatever the route's length."""
+        return round(self.fps * (self.seconds or MOVIE_SECONDS[1]))
+
+    def needs_login(self) -> str | None:
+        if self.most_frames > PUBLIC_MOVIE_FRAMES:
+            return f"movies of more than {PUBLIC_MOVIE_FRAMES} frames need a login"
+        return super().needs_login()
 
 
 async def _route_drawn(
@@ -269,8 +304,9 @@ async def _route_drawn(
     one drawn for a caller without a login counts against the drawing rate limit."""
     campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
     anonymous = identify(services, request) is None
-    if max(body.width, body.height) > PUBLIC_SIDE and anonymous:
-        raise ApiError(422, "invalid", f"pictures larger than {PUBLIC_SIDE} px a side need a login")
+    refusal = body.needs_login() if anonymous else None
+    if refusal is not None:
+        raise ApiError(422, "invalid", refusal)
     key = f"route {version} {type(body).__name__} {body.model_dump_json()}"
     found_before = services.pictures.get(key)
     if found_before is not None:
@@ -317,7 +353,8 @@ async def route_image(body: RouteImageRequest, request: Request, services: Servi
 )
 async def route_movie(body: RouteMovieRequest, request: Request, services: ServicesDep) -> Response:
     def job_of(campus: Campus, route: Route) -> RenderJob:
-        seconds = body.seconds or min(max(route.distance / MOVIE_SPEED, 4.0), 20.0)
+        low, high = MOVIE_SECONDS
+        seconds = body.seconds or min(max(route.distance / MOVIE_SPEED, low), high)
         count = max(2, round(seconds * body.fps))
         environment, path = route_scene(campus, route, body.start, frames=count)
         preset = None if body.camera == "follow" else body.camera
