@@ -170,8 +170,11 @@ def test_the_rate_limit_refills_and_forgets_the_least_recent_client(
     with pytest.raises(ApiError) as refused:
         drawing.take("a")
     assert refused.value.headers == {"Retry-After": "1"}  # 0.5 tokens left: 0.5 s to one
-    drawing.take("b", cost=10)
-    assert drawing.buckets["b"][0] == 0.0
+    drawing.take("b", cost=10)  # made at once, leaving the bucket 7 tokens in debt
+    assert drawing.buckets["b"][0] == -7.0
+    with pytest.raises(ApiError) as refused:
+        drawing.take("b")
+    assert refused.value.headers == {"Retry-After": "8"}
 
 
 def test_a_route_comes_as_a_movie_of_the_traveller_following_it(app: Api) -> None:

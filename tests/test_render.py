@@ -293,4 +293,10 @@ def test_another_view_of_the_scene_drawn_last_is_drawn_as_if_loaded_anew(
         one_page.render(scene_job(other.environment, queries=other.queries, view=view))
         assert one_page.render(later) == moved  # loaded anew after another scene
         assert one_page.render(job) == loaded  # and the frame and camera fit go back
+        # A movie seen through cameras of their own (a wider field of view) leaves the
+        # camera of the pictures after it as it was.
+        wide = CameraState((0.0, -5.0, 5.0), (0.0, 0.0, 0.0), fov=70.0)
+        movie = Movie("webm", 10, (0, 1), cameras=(wide, wide))
+        one_page.render(scene_job(demo.environment, path=demo.path, view=view, movie=movie))
+        assert one_page.render(job) == loaded
     assert job.scene_key == later.scene_key != scene_job(other.environment).scene_key

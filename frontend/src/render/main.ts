@@ -11,6 +11,9 @@ import { BACKGROUND_COLOR, hexToRgb } from "../scene/colors";
 import { installTestHook } from "../scene/testHook";
 import { Viewer } from "../scene/viewer";
 import { queryMarkers } from "../api/queryMarkers";
+import type { VideoCodec } from "mediabunny";
+import { pixelsToPng } from "../scene/capture";
+import type { MovieFormat } from "../scene/movie";
 import { recordViewerMovie } from "../scene/viewerMovie";
 import { requestFromQuery, type RenderRequest } from "./request";
 
@@ -53,6 +56,10 @@ function blobToDataUrl(blob: Blob): Promise<string> {
   });
 }
 
+/** What the server's movies promise: H.264 in an MP4 (it plays everywhere), VP9 or VP8 in a
+ * WebM; never another codec in their place. */
+const SERVER_CODECS: Record<MovieFormat, VideoCodec[]> = { mp4: ["avc"], webm: ["vp9", "vp8"] };
+
 /** The `sceneKey` of the scene the view holds: a request for another view of it (a frame, a
  * camera, a size) is drawn without loading it again. */
 let loadedKey: string | null = null;
@@ -87,8 +94,13 @@ async function render(request: RenderRequest): Promise<string> {
   else if (again) viewer.presetView("iso"); // the fit that loading gives
   const drawn =
     request.movie === undefined
-      ? await viewer.screenshot(request.width, request.height)
-      : await recordViewerMovie(viewer, { ...request.movie, ...size(request) });
+      ? await pixelsToPng(viewer.pixels(request.width, request.height, { keep: true }))
+      : await recordViewerMovie(viewer, {
+          ...request.movie,
+          ...size(request),
+          codecs: SERVER_CODECS[request.movie.format],
+          keepTarget: true,
+        });
   document.body.dataset["state"] = "drawn";
   return blobToDataUrl(drawn);
 }

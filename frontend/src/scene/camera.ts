@@ -23,6 +23,9 @@ export interface CameraState {
   fov: number;
 }
 
+/** The vertical field of view, in degrees, of a camera not restored to another. */
+export const DEFAULT_FOV = 45;
+
 /** The eye distance at which a sphere of `radius` fills a vertical field of `fov` degrees. */
 export function fitDistance(radius: number, fov: number, aspect: number): number {
   const vertical = THREE.MathUtils.degToRad(fov) / 2;
@@ -39,7 +42,7 @@ export class CameraRig {
   private mount: THREE.Matrix4 | null = null;
 
   constructor(element: HTMLElement, aspect: number) {
-    this.camera = new THREE.PerspectiveCamera(45, aspect, 0.01, 1000);
+    this.camera = new THREE.PerspectiveCamera(DEFAULT_FOV, aspect, 0.01, 1000);
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, element);
     this.controls.enableDamping = false;
@@ -56,8 +59,11 @@ export class CameraRig {
     this.home = this.state();
   }
 
-  /** Looks at the bounds from a preset direction, the whole box in view. */
+  /** Looks at the bounds from a preset direction, the whole box in view, with the default
+   * field of view (a restored camera may have had another). */
   preset(view: PresetView): void {
+    this.camera.fov = DEFAULT_FOV;
+    this.camera.updateProjectionMatrix();
     const center = this.bounds.getCenter(new THREE.Vector3());
     const radius = this.bounds.getBoundingSphere(new THREE.Sphere()).radius;
     const direction = new THREE.Vector3(...PRESET_DIRECTIONS[view]).normalize();

@@ -86,17 +86,17 @@ export function flipRows(
   return out;
 }
 
-/** The last capture's render target of each renderer, kept for the next capture of the same
- * size: allocating a multisampled target costs a software GL about a tenth of a frame, and a
- * movie or the server's renderer captures the same size again and again. Only targets of at
- * most {@link KEPT_PIXELS} are kept (a 4x multisampled 8K one would hold a gigabyte). */
+/** A render target kept for the next capture of the same size, for a caller that captures
+ * the same size again and again (a movie, the server's render page): allocating a
+ * multisampled target costs a software GL about a tenth of a frame. One per renderer, and
+ * only when asked for, as it holds its memory until the next capture (150 MB at 2560x1600). */
 const targets = new WeakMap<THREE.WebGLRenderer, THREE.WebGLRenderTarget>();
-const KEPT_PIXELS = 2560 * 1600;
 
 function captureTarget(
   renderer: THREE.WebGLRenderer,
   size: Size,
   samples: number,
+  keep: boolean,
 ): THREE.WebGLRenderTarget {
   const kept = targets.get(renderer);
   if (
@@ -111,16 +111,28 @@ function captureTarget(
   targets.delete(renderer);
   const target = new THREE.WebGLRenderTarget(size.width, size.height, { samples });
   target.texture.colorSpace = renderer.outputColorSpace;
-  if (size.width * size.height <= KEPT_PIXELS) targets.set(renderer, target);
+  if (keep) targets.set(renderer, target);
   return target;
+}
+
+/** How {@link renderToPixels} captures. */
+export interface CaptureOptions {
+  /** The part of the view, in CSS pixels of the on-screen view, to render (all of it). */
+  region?: Region;
+  /** The on-screen view's size (the renderer's). */
+  viewSize?: Size;
+  /** Multisampling: 4 by default; 0, none, about 0.75 of the time on a software GL. */
+  samples?: number;
+  /** Keep the render target for the next capture of this size (see `targets`); without it,
+   * no target is held after the capture. */
+  keep?: boolean;
 }
 
 /**
  * Renders the scene offscreen at width×height (clamped to the largest texture size) and returns
- * its pixels. `region`, in CSS pixels of the on-screen view of size `viewSize` (the renderer's
- * size by default), selects the part of the view to render at that full resolution. `samples`
- * is the multisampling (0: none, about half the time on a software GL). The screen,
- * the camera's projection and the renderer's target are left as they were.
+ * its pixels: `region` selects the part of the view to render at that full resolution (see
+ * {@link CaptureOptions}). The screen, the camera's projection and the renderer's target are
+ * left as they were.
  *
  * three.js writes linear colour into render targets; a target in the renderer's output colour
  * space (sRGB: an SRGB8_ALPHA8 buffer) has the GPU encode it on write, so the pixels read back
@@ -133,9 +145,7 @@ export function renderToPixels(
   camera: THREE.PerspectiveCamera | THREE.OrthographicCamera,
   width: number,
   height: number,
-  region?: Region,
-  viewSize?: Size,
-  samples = 4,
+  { region, viewSize, samples = 4, keep = false }: CaptureOptions = {},
 ): ImageData {
   const size = clampResolution(width, height, renderer.capabilities.maxTextureSize);
   const view = viewSize ?? renderer.getSize(new THREE.Vector2());
@@ -144,7 +154,7 @@ export function renderToPixels(
     size.width / size.height,
     region,
   );
-  const target = captureTarget(renderer, size, samples);
+  const target = captureTarget(renderer, size, samples, keep);
   const pixels = new Uint8Array(size.width * size.height * 4);
   const previousTarget = renderer.getRenderTarget();
   const previousFace = renderer.getActiveCubeFace();
@@ -171,7 +181,10 @@ export function renderToPixels(
       camera.clearViewOffset();
     }
     renderer.setRenderTarget(previousTarget, previousFace, previousLevel);
-    if (targets.get(renderer) !== target) target.dispose();
+    if (!keep) {
+      if (targets.get(renderer) === target) targets.delete(renderer);
+      target.dispose();
+    }
   }
   return new ImageData(flipRows(pixels, size.width, size.height), size.width, size.height);
 }

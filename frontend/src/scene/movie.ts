@@ -21,6 +21,8 @@ export interface MovieOptions {
   frames: number;
   /** Bits per second; mediabunny's "high" quality for the size and codec when unset. */
   bitrate?: number;
+  /** The codecs that may encode it, best first; by default {@link containerCodecs}. */
+  codecs?: VideoCodec[];
   signal?: AbortSignal;
   onProgress?: (done: number, total: number) => void;
   /**
@@ -102,7 +104,7 @@ export async function recordMovie(options: MovieOptions): Promise<Blob> {
   const times = frameTimes(frames, fps);
   const { width, height } = movieSize(options.width, options.height);
   const quality = movieQuality(options.bitrate);
-  const candidates = containerCodecs(format);
+  const candidates = options.codecs ?? containerCodecs(format);
   const codec = await getFirstEncodableVideoCodec(candidates, {
     width,
     height,

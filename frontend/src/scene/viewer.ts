@@ -13,7 +13,13 @@ import type { LoadedScene, PathValidity } from "../api/workspace";
 import { BodiesLayer, type BodyColoring, type RenderMode } from "./bodies";
 import { CameraRig, type CameraState, type PresetView } from "./camera";
 import { Gizmo, type GizmoMode } from "./gizmo";
-import { pixelsToPng, renderToPixels, viewOffset, type Region } from "./capture";
+import {
+  pixelsToPng,
+  renderToPixels,
+  viewOffset,
+  type CaptureOptions,
+  type Region,
+} from "./capture";
 import {
   BACKGROUND_COLOR,
   componentPalette,
@@ -789,24 +795,19 @@ export class Viewer {
 
   /** The view (or a region of it, CSS pixels) rendered at width x height, as PNG. */
   async screenshot(width: number, height: number, region?: Region): Promise<Blob> {
-    return pixelsToPng(this.pixels(width, height, region));
+    return pixelsToPng(this.pixels(width, height, { region }));
   }
 
-  /** The view rendered offscreen at width x height (4x multisampled unless `samples` says
-   * otherwise), labels drawn over it. */
-  pixels(width: number, height: number, region?: Region, samples = 4): ImageData {
+  /** The view rendered offscreen at width x height (see {@link CaptureOptions}), labels drawn
+   * over it. */
+  pixels(width: number, height: number, options: Omit<CaptureOptions, "viewSize"> = {}): ImageData {
     const view = this.viewSize();
-    const image = renderToPixels(
-      this.renderer,
-      this.scene,
-      this.rig.camera,
-      width,
-      height,
-      region,
-      view,
-      samples,
-    );
-    this.drawLabels(image, region ?? { x: 0, y: 0, width: view.width, height: view.height });
+    const image = renderToPixels(this.renderer, this.scene, this.rig.camera, width, height, {
+      ...options,
+      viewSize: view,
+    });
+    const region = options.region ?? { x: 0, y: 0, width: view.width, height: view.height };
+    this.drawLabels(image, region);
     return image;
   }
 

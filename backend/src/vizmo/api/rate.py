@@ -35,19 +35,20 @@ class RateLimit:
         self.lock = threading.Lock()
 
     def take(self, client: str, cost: float = 1.0) -> None:
-        """A call of ``client`` that costs ``cost`` tokens (at most a full bucket: one
-        costlier empties it): a 429 naming when to come back when too few are left."""
-        cost = min(cost, self.burst)
+        """A call of ``client`` that costs ``cost`` tokens: a 429 naming when to come back
+        when too few are left. A call costlier than a full bucket is made once the bucket is
+        full, and leaves it in debt for as long as the rest takes to come back."""
+        needed = min(cost, self.burst)
         with self.lock:
             now = self.clock()
             tokens, then = self.buckets.pop(client, (self.burst, now))
             tokens = min(self.burst, tokens + (now - then) * self.rate)
-            allowed = tokens >= cost
+            allowed = tokens >= needed
             self.buckets[client] = (tokens - cost if allowed else tokens, now)
             if len(self.buckets) > MAX_CLIENTS:
                 self.buckets.popitem(last=False)
         if not allowed:
-            wait = math.ceil((cost - tokens) / self.rate)
+            wait = math.ceil((needed - tokens) / self.rate)
             raise ApiError(
                 429,
                 "rate_limited",

@@ -156,7 +156,9 @@ def route_scene(
     track: list[Point] = [campus.junction_by_id[campus.place(start).junction].point]
     for k, leg in enumerate(route.legs):
         points = leg_points(campus, leg.start, leg.steps)
-        drawn = strips([points], ROUTE_WIDTH, ROUTE_LIFT)
+        # Each leg a little above the one before, so that where two meet (their ends
+        # overlap by half a width) the later is drawn, without z-fighting.
+        drawn = strips([points], ROUTE_WIDTH, ROUTE_LIFT + 0.02 * k)
         if drawn is not None:
             meshes[f"leg{k}.g"] = drawn
             multibodies.append(_obstacle(f"leg{k}.g", MODE_RGB[leg.mode]))

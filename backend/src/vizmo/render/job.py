@@ -6,8 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
-from functools import cached_property
+from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
 
 from vizmo.model import Environment, Path, QuerySet, Roadmap
@@ -74,7 +73,8 @@ class Movie:
     """A movie in place of a picture: movie frame i shows path frame ``frames[i]``, through
     ``cameras[i]`` when cameras are given (else the view's camera throughout). The page
     encodes it (H.264 in MP4, VP9 in WebM, by WebCodecs); its sides are rounded to even.
-    Without ``antialias`` (4x multisampling) a frame takes about half the time in software GL."""
+    Without ``antialias`` (4x multisampling) a frame takes about 0.75 of the time in software
+    GL."""
 
     format: MovieFormat
     fps: float
@@ -120,16 +120,18 @@ class RenderJob:
     view: View
     movie: Movie | None = None
 
-    @cached_property
-    def scene_key(self) -> str:
-        """A digest of what the scene is (its document and buffers): a page that drew this
-        scene last draws another view of it without loading it again."""
+    scene_key: str = field(init=False)
+    """A digest of what the scene is (its document and buffers): a page that drew this
+    scene last draws another view of it without loading it again. Computed when the job is
+    made, on the caller's thread rather than the renderer's."""
+
+    def __post_init__(self) -> None:
         digest = hashlib.sha256(json.dumps(self.document, sort_keys=True).encode())
         digest.update(json.dumps(self.buffers, sort_keys=True).encode())
         for name in sorted(self.blobs):
             digest.update(f"{name}:{len(self.blobs[name])}:".encode())
             digest.update(self.blobs[name])
-        return digest.hexdigest()
+        object.__setattr__(self, "scene_key", digest.hexdigest())  # frozen
 
     @property
     def media_type(self) -> str:

@@ -55,6 +55,7 @@ class Renderer:
         frontend: Path,
         *,
         pages: int = 1,
+        movie_pages: int = 1,
         max_waiting: int = 32,
         backend: Backend = Backend.LLVMPIPE,
         timeout: float = 60.0,
@@ -77,6 +78,9 @@ class Renderer:
         # Used on the loop's thread only (asyncio objects bind to the loop on first use).
         self._jobs: dict[str, RenderJob] = {}
         self._drawing = asyncio.Semaphore(pages)
+        self._filming = asyncio.Semaphore(movie_pages)
+        """Movies draw on pages of their own (taken from the same warm ones), so that a long
+        movie never keeps the pictures waiting."""
         self._spare: list[Page] = []
         self._crashed: set[Page] = set()
         self._launching = asyncio.Lock()
@@ -241,7 +245,7 @@ class Renderer:
         drawing = uuid.uuid4().hex  # its own id: one job may be drawn twice at once
         self._jobs[drawing] = job
         try:
-            async with self._drawing:
+            async with self._drawing if job.movie is None else self._filming:
                 try:
                     return await self._on_a_page(job, drawing)
                 except _CrashedError:  # once more, on a new page (in a new browser if it died)

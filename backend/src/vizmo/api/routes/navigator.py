@@ -39,7 +39,7 @@ ServicesDep = Annotated[Services, Depends(get_services)]
 PUBLIC_RATE, DRAWING_RATE = "navigator public rate", "navigator public drawing rate"
 """The services cache keys of the public rate limits: of calls, and of pictures drawn."""
 MOVIE_FRAMES_A_PICTURE = 25
-"""A movie's frames that count as one picture against the drawing rate limit."""
+"""A movie's frames (of 960x540) that count as one picture against the drawing rate limit."""
 PUBLIC_SIDE = 1920
 """The largest side of a picture drawn for a caller without a login (the renderer is
 shared: larger ones are for callers who logged in)."""
@@ -136,11 +136,13 @@ def _campus(services: Services, request: Request, name: str) -> Campus:
     return _versioned_campus(services, request, name)[0]
 
 
-def _versioned_campus(services: Services, request: Request, name: str) -> tuple[Campus, str]:
-    """:func:`_campus`, and a tag of the version stored (what a picture of it is cached by)."""
+def _versioned_campus(services: Services, request: Request, name: str) -> tuple[Campus, str, bool]:
+    """:func:`_campus`, a tag of the version stored (what a picture of it is cached by), and
+    whether the caller is anonymous."""
     with services.db.read() as session:
         version = campuses.campus_version(session, name)
-    if identify(services, request) is None:
+    anonymous = identify(services, request) is None
+    if anonymous:
         if version is None or not version.public:
             raise not_authenticated()
         _rate(services).take(_client(request))
@@ -157,7 +159,7 @@ def _versioned_campus(services: Services, request: Request, name: str) -> tuple[
         services.cache[key] = cached
     found: Campus = cached[1]
     row, stored = version.stored
-    return found, f"{row}@{stored.isoformat()}"
+    return found, f"{row}@{stored.isoformat()}", anonymous
 
 
 @router.get(
@@ -257,8 +259,8 @@ class RouteImageRequest(RouteDrawingRequest):
 
 
 class RouteMovieRequest(RouteDrawingRequest):
-    width: int = Field(default=960, ge=16, le=3840)
-    height: int = Field(default=540, ge=16, le=2160)
+    width: int = Field(default=960, ge=16, le=1920)
+    height: int = Field(default=540, ge=16, le=1080)
     format: MovieFormat = "mp4"
     fps: int = Field(default=25, ge=1, le=60)
     seconds: float | None = Field(
@@ -274,7 +276,7 @@ class RouteMovieRequest(RouteDrawingRequest):
     )
     antialias: bool = Field(
         default=False,
-        description="4x multisampling: smoother edges, about twice the time to draw",
+        description="4x multisampling: smoother edges, about 1.3x the time to draw",
     )
 
     @model_validator(mode="after")
@@ -294,6 +296,15 @@ class RouteMovieRequest(RouteDrawingRequest):
         return super().needs_login()
 
 
+def _pictures_worth(job: RenderJob) -> float:
+    """What drawing a job counts against the drawing rate limit: 1 for a picture; for a
+    movie, besides, 1 per :data:`MOVIE_FRAMES_A_PICTURE` frames of 960x540."""
+    if job.movie is None:
+        return 1.0
+    pixels = job.view.width * job.view.height / (960 * 540)
+    return 1.0 + len(job.movie.frames) * pixels / MOVIE_FRAMES_A_PICTURE
+
+
 async def _route_drawn(
     body: RouteDrawingRequest,
     request: Request,
@@ -302,8 +313,8 @@ async def _route_drawn(
 ) -> bytes:
     """The picture or movie ``job_of`` makes of the route asked for, drawn or from the cache;
     one drawn for a caller without a login counts against the drawing rate limit."""
-    campus, version = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
-    anonymous = identify(services, request) is None
+    found_campus = await asyncio.to_thread(_versioned_campus, services, request, body.campus)
+    campus, version, anonymous = found_campus
     refusal = body.needs_login() if anonymous else None
     if refusal is not None:
         raise ApiError(422, "invalid", refusal)
@@ -316,11 +327,10 @@ async def _route_drawn(
         raise not_found(f"there are {len(found)} routes by these modes")
     try:
         job = await asyncio.to_thread(job_of, campus, found[body.route])
-    except ValueError as error:  # an outline trimesh cannot extrude
+    except ValueError as error:  # a scene the document cannot describe
         raise ApiError(422, "invalid", f"the campus cannot be drawn: {error}") from None
     if anonymous:
-        frames = 0 if job.movie is None else len(job.movie.frames)
-        _rate(services, DRAWING_RATE).take(_client(request), 1 + frames / MOVIE_FRAMES_A_PICTURE)
+        _rate(services, DRAWING_RATE).take(_client(request), _pictures_worth(job))
     picture = await drawn(services, job)
     services.pictures.put(key, picture)
     return picture
