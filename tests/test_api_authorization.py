@@ -33,6 +33,7 @@ from tests.api_support import (
     upload,
     zip_of,
 )
+from tests.samples_campus import CAMPUS_OSM
 from vizmo.api.seeding import seed_campus
 from vizmo.store.tables import Role
 
@@ -246,6 +247,13 @@ ACCOUNT_ROUTES = [
         ADMIN_ONLY,
         200,
         lambda c, t: c.put(f"{API}/navigator/campuses/{CAMPUS}/public", json={"public": False}),
+    ),
+    Route(
+        "PUT",
+        f"{API}/navigator/campuses/{{name}}",
+        ADMIN_ONLY,
+        200,
+        lambda c, t: c.put(f"{API}/navigator/campuses/Imported", content=CAMPUS_OSM.encode()),
     ),
     Route(
         "POST",

@@ -16,6 +16,7 @@ from PIL import Image
 from tests import api_support
 from tests.api_support import API, Api, error_of, make_app
 from tests.movies import Mp4Track, decoded_frames, mp4_track, webm_codec
+from tests.samples_campus import CAMPUS_GEOJSON, CAMPUS_OSM
 from vizmo.api.problems import ApiError
 from vizmo.api.rate import RateLimit
 from vizmo.api.seeding import seed_campus
@@ -221,6 +222,39 @@ def test_a_route_comes_as_a_movie_of_the_traveller_following_it(app: Api) -> Non
     assert anonymous.post(movie, json={**body, "fps": 5}).status_code == 200
     refused = anonymous.post(movie, json={**body, "fps": 6})
     assert "too many pictures drawn" in error_of(refused, 429)["message"]
+
+
+def test_an_admin_imports_a_campus_from_an_osm_extract_or_geojson(app: Api) -> None:
+    url = f"{API}/navigator/campuses/Sample"
+    osm = CAMPUS_OSM.encode()
+    assert app.token_client("walker").put(url, content=osm).status_code == 403
+    assert app.anonymous().put(url, content=osm).status_code == 401
+    stored = app.admin.put(url, content=osm)
+    assert stored.status_code == 200, stored.text[:300]
+    assert stored.json() == {
+        "name": "Sample",
+        "public": False,
+        "places": 10,
+        "ways": 14,
+        "junctions": 13,
+        "dropped": {"ways": 1, "places": 1, "unnamed": 1, "footprints": 0},
+    }
+    walker = app.token_client("walker")
+    body = {"campus": "Sample", "start": "evans-library", "goal": "stadium", "modes": ["walk"]}
+    found = walker.post(ROUTES, json=body).json()["routes"]
+    assert found and found[0]["directions"][-1]["kind"] == "arrive"
+    # The same campus from GeoJSON, stored in its place and made public at once.
+    again = app.admin.put(
+        url, params={"file": "sample.geojson", "public": "true"}, content=CAMPUS_GEOJSON.encode()
+    )
+    assert again.json()["public"] is True and again.json()["places"] == 10
+    names = [c["name"] for c in app.anonymous().get(f"{API}/navigator/campuses").json()]
+    assert names == ["Sample"]
+    broken = app.admin.put(url, params={"file": "bad.osm"}, content=b"<osm>\n<node id='1'")
+    problem = error_of(broken, 422)
+    assert problem["error"] == "format_error" and problem["file"] == "bad.osm"
+    assert problem["line"] == 2
+    assert "no campus" not in walker.post(ROUTES, json=body).text  # the good one is kept
 
 
 def _colour_pixels(png: bytes, rgb: tuple[float, float, float]) -> int:

@@ -150,7 +150,12 @@ export interface paths {
         };
         /** A campus whole: its junctions, ways and places */
         get: operations["get_campus_api_v1_navigator_campuses__name__get"];
-        put?: never;
+        /**
+         * Store a campus imported from an OpenStreetMap .osm extract or a GeoJSON file (the request's body), in place of one of that name (admin)
+         * @description Async, so that the upload is read without a worker thread; the import and the store
+         *     run on one.
+         */
+        put: operations["import_campus_api_v1_navigator_campuses__name__put"];
         post?: never;
         delete?: never;
         options?: never;
@@ -1315,6 +1320,29 @@ export interface components {
             places: components["schemas"]["Place"][];
             /** Ways */
             ways: components["schemas"]["Way"][];
+        };
+        /** CampusImported */
+        CampusImported: {
+            /**
+             * Dropped
+             * @description what was left out: ways and places off the walkable network, unnamed buildings, outlines that make no footprint
+             */
+            dropped: {
+                [key: string]: number;
+            };
+            /** Junctions */
+            junctions: number;
+            /** Name */
+            name: string;
+            /** Places */
+            places: number;
+            /**
+             * Public
+             * @description served without a login
+             */
+            public: boolean;
+            /** Ways */
+            ways: number;
         };
         /** CampusSummary */
         CampusSummary: {
@@ -2929,7 +2957,7 @@ export interface components {
             alternatives: number;
             /**
              * Antialias
-             * @description 4x multisampling: smoother edges, about twice the time to draw
+             * @description 4x multisampling: smoother edges, about 1.3x the time to draw
              * @default false
              */
             antialias: boolean;
@@ -4017,6 +4045,47 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Campus"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    import_campus_api_v1_navigator_campuses__name__put: {
+        parameters: {
+            query?: {
+                /** @description the file's name, for its format */
+                file?: string;
+                /** @description serve it without a login */
+                public?: boolean;
+            };
+            header?: never;
+            path: {
+                name: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/geo+json": string;
+                "application/xml": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CampusImported"];
                 };
             };
             /** @description Validation Error */

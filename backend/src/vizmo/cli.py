@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from vizmo.commands import plan, remote, snapshot, worker
+from vizmo.commands import campus, plan, remote, snapshot, worker
 from vizmo.errors import FormatError
 
 EXIT_BAD_INPUT = 2
@@ -126,6 +126,7 @@ def build_parser() -> _Parser:
     remote.register(commands)
     plan.register(commands)
     snapshot.register(commands)
+    campus.register(commands)
     return parser
 
 

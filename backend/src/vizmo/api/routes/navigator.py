@@ -10,6 +10,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 from fastapi import APIRouter, Depends, Query, Request, Response
+from fastapi import Path as FastApiPath
 from pydantic import BaseModel, Field, model_validator
 
 from vizmo.api.auth import AdminDep, identify
@@ -19,6 +20,8 @@ from vizmo.api.rate import RateLimit
 from vizmo.api.services import Services, get_services
 from vizmo.navigator.campus import Campus, Mode, Place, Point, search_places
 from vizmo.navigator.directions import Kind, directions, summary
+from vizmo.navigator.importing import build_campus, parse_map
+from vizmo.navigator.osmtags import NAME_LENGTH
 from vizmo.navigator.routing import Preference, Route, RouteRequest, RoutingError, plan_routes
 from vizmo.navigator.scene import leg_points, route_scene
 from vizmo.render import View, scene_job
@@ -196,6 +199,62 @@ def set_public(
             raise not_found(f"no campus {name!r}")
         info = next(i for i in campuses.campus_infos(session) if i.name == name)
     return _summary(info)
+
+
+class CampusImported(CampusSummary):
+    junctions: int
+    dropped: dict[str, int] = Field(
+        description="what was left out: ways and places off the walkable network, unnamed "
+        "buildings, outlines that make no footprint"
+    )
+
+
+MAP_BODY = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "application/xml": {"schema": {"type": "string", "format": "binary"}},
+            "application/geo+json": {"schema": {"type": "string", "format": "binary"}},
+        },
+    }
+}
+
+
+@router.put(
+    "/campuses/{name}",
+    summary="Store a campus imported from an OpenStreetMap .osm extract or a GeoJSON file "
+    "(the request's body), in place of one of that name (admin)",
+    openapi_extra=MAP_BODY,
+)
+async def import_campus(
+    name: Annotated[str, FastApiPath(min_length=1, max_length=NAME_LENGTH)],
+    request: Request,
+    _admin: AdminDep,
+    services: ServicesDep,
+    file: Annotated[
+        str, Query(min_length=1, max_length=255, description="the file's name, for its format")
+    ] = "campus.osm",
+    public: Annotated[bool, Query(description="serve it without a login")] = False,
+) -> CampusImported:
+    """Async, so that the upload is read without a worker thread; the import and the store
+    run on one."""
+    data = await request.body()
+
+    def stored() -> CampusImported:
+        imported = build_campus(parse_map(data, file), name)  # a FormatError is a 422
+        with services.db.write() as session:
+            campuses.put_campus(session, imported.campus, public=public)
+        campus = imported.campus
+        return CampusImported(
+            name=campus.name,
+            public=public,
+            places=len(campus.places),
+            ways=len(campus.ways),
+            junctions=len(campus.junctions),
+            dropped=imported.dropped,
+        )
+
+    return await asyncio.to_thread(stored)
 
 
 def _route_out(campus: Campus, route: Route, start: Place, goal: Place) -> RouteOut:
