@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import io
 import itertools
+import math
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,7 +24,9 @@ from vizmo.api.rate import RateLimit
 from vizmo.api.seeding import seed_campus
 from vizmo.navigator.campus import Mode
 from vizmo.navigator.demo_campus import demo_campus
-from vizmo.navigator.scene import MODE_RGB
+from vizmo.navigator.routing import RouteRequest, plan_routes
+from vizmo.navigator.scene import MODE_RGB, ROUTE_LIFT, along, route_scene
+from vizmo.render import scene_job
 from vizmo.store import campuses
 
 fast_passwords = api_support.fast_passwords
@@ -257,6 +261,34 @@ def test_an_admin_imports_a_campus_from_an_osm_extract_or_geojson(app: Api) -> N
     assert "no campus" not in walker.post(ROUTES, json=body).text  # the good one is kept
 
 
+def _top_view(
+    document: dict[str, Any], points: np.ndarray, z: float, width: int, height: int
+) -> np.ndarray:
+    """Where the render page's top view puts points (x, y at height z), in pixels: the scene's
+    box (its bounds and boundary) fitted in a 45 degree field of view from above, north up."""
+    low, high = np.array(document["bounds"], float)
+    (x0, x1), (y0, y1) = document["boundary"]["ranges"][:2]
+    low, high = np.minimum(low, [x0, y0, low[2]]), np.maximum(high, [x1, y1, high[2]])
+    centre, radius = (low + high) / 2, np.linalg.norm(high - low) / 2
+    aspect, half = width / height, math.radians(45) / 2
+    distance = radius / math.sin(min(half, math.atan(math.tan(half) * aspect))) * 1.05
+    depth = centre[2] + distance - z
+    x = (points[:, 0] - centre[0]) / (depth * math.tan(half) * aspect)
+    y = (points[:, 1] - centre[1]) / (depth * math.tan(half))
+    return np.column_stack([(x + 1) / 2 * width, (1 - y) / 2 * height])
+
+
+def _near_colour(
+    pixels: np.ndarray, x: float, y: float, rgb: tuple[float, float, float], reach: int = 2
+) -> bool:
+    """Whether a pixel within ``reach`` of (x, y) has the colour (lit a little)."""
+    row, column = round(y), round(x)
+    patch = pixels[
+        max(row - reach, 0) : row + reach + 1, max(column - reach, 0) : column + reach + 1
+    ]
+    return bool((np.abs(patch - np.array(rgb) * 255).max(axis=2) < 40).any())
+
+
 def _colour_pixels(png: bytes, rgb: tuple[float, float, float]) -> int:
     """Pixels near a colour (the route's ribbons are lit a little)."""
     pixels = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(float)
@@ -286,6 +318,18 @@ def test_a_route_comes_as_a_picture_in_its_modes_colours(app: Api) -> None:
     blue, green = MODE_RGB[Mode.BUS], MODE_RGB[Mode.WALK]
     assert _colour_pixels(bus.content, blue) > 200 and _colour_pixels(bus.content, green) > 20
     assert _colour_pixels(walk.content, blue) < 20 < _colour_pixels(walk.content, green)
+    # Along each leg, projected as the top view sees it, the picture has the leg's colour.
+    legs = client.post(ROUTES, json=body).json()["routes"][0]["legs"]
+    modes = frozenset({Mode.WALK, Mode.BUS})
+    found = plan_routes(demo_campus(), RouteRequest("library", "stadium", modes))
+    environment, path = route_scene(demo_campus(), found[0], "library")
+    document = scene_job(environment, path=path).document
+    pixels = np.asarray(Image.open(io.BytesIO(bus.content)).convert("RGB")).astype(float)
+    for leg in legs:
+        along_leg = along([tuple(p) for p in leg["points"]], 2.0)
+        on_screen = _top_view(document, along_leg, ROUTE_LIFT, 640, 400)
+        near = [_near_colour(pixels, x, y, MODE_RGB[Mode(leg["mode"])]) for x, y in on_screen]
+        assert np.mean(near) > 0.85, (leg["mode"], np.mean(near))
     assert client.post(image, json=body).content == bus.content  # from the cache
     assert (
         "there are 2 routes"
