@@ -3,8 +3,9 @@ streets with bends, of mixed classes, one-way and stairs among them; a building 
 lot in every other block; bus stops and a bus route), imported, routed on and drawn:
 
 - the import (read and build) of the extract;
-- routes by walk and bus, one and three alternatives, p50 over pairs of places, and how much
-  of one is the routing graph's building (what caching it with the campus would save);
+- routes by walk and bus, one and three alternatives, p50 over pairs of places, on a campus
+  whose lookups (the ways at each junction, their lengths) are cached, as the server keeps
+  it, and on a fresh copy (cold);
 - a route made a scene (the campus' strips and prisms, the legs, the traveller), and drawn to
   a 1280x720 PNG by the renderer, each p50;
 - the demo campus' figures beside them.
@@ -25,7 +26,7 @@ from vizmo.api.settings import SOURCE_FRONTEND
 from vizmo.navigator.campus import Campus, Mode
 from vizmo.navigator.demo_campus import demo_campus
 from vizmo.navigator.importing import build_campus, parse_map
-from vizmo.navigator.routing import Route, RouteRequest, _Graph, plan_routes
+from vizmo.navigator.routing import Route, RouteRequest, plan_routes
 from vizmo.navigator.scene import route_scene
 from vizmo.render import Renderer, View, scene_job
 
@@ -115,14 +116,16 @@ def campus_figures(campus: Campus, renderer: Renderer, runs: int) -> dict[str, f
     pairs = [tuple(rng.sample(ids, 2)) for _ in range(runs)]
     modes = frozenset({Mode.WALK, Mode.BUS})
 
-    def routed(k: int, alternatives: int = 1) -> list[Route]:
+    def routed(k: int, alternatives: int = 1, on: Campus = campus) -> list[Route]:
         start, goal = pairs[k]
-        return plan_routes(campus, RouteRequest(start, goal, modes, alternatives=alternatives))
+        return plan_routes(on, RouteRequest(start, goal, modes, alternatives=alternatives))
 
     figures = {"ways": float(len(campus.ways)), "places": float(len(campus.places))}
+    # A copy has none of the campus' cached lookups (the ways at each junction, their
+    # lengths): its first route builds them, as a route per request without them would.
+    figures["cold route ms"] = timed(runs, lambda k: routed(k, on=campus.model_copy()))[0] * 1000
     figures["route ms"] = timed(runs, routed)[0] * 1000
     figures["3 routes ms"] = timed(runs, lambda k: routed(k, 3))[0] * 1000
-    figures["graph ms"] = timed(runs, lambda _: _Graph(campus))[0] * 1000
     found = [routed(k) for k in range(runs)]
     usable = [(k, r[0]) for k, r in enumerate(found) if r]
     view = View(1280, 720, "top", roadmap=False, grid=False)

@@ -353,3 +353,16 @@ def test_prisms_have_a_roof_and_outward_walls_whichever_way_a_footprint_winds(
 def test_points_along_a_polyline_are_evenly_spaced() -> None:
     spaced = along([(0.0, 0.0), (10.0, 0.0), (10.0, 5.0)], 5.0)
     assert spaced.tolist() == [[0, 0], [5, 0], [10, 0], [10, 5]]
+
+
+def test_a_copy_of_a_campus_works_out_its_lookups_anew() -> None:
+    campus = demo_campus()
+    first = campus.ways[0]
+    assert campus.ways_at[first.source][0][0] == first and campus.junction_by_id  # cached
+    junctions = list(campus.junctions)
+    junctions[first.source] = junctions[first.source].model_copy(update={"x": -999.0})
+    moved = campus.model_copy(update={"junctions": junctions, "ways": campus.ways[1:]})
+    assert moved.junction_by_id[first.source].x == -999.0
+    assert first.id not in moved.way_lengths
+    assert all(way.id != first.id for way, _, _ in moved.ways_at[first.source])
+    assert campus.junction_by_id[first.source].x != -999.0  # the original keeps its own

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from enum import StrEnum
 from functools import cached_property
+from typing import Any
 
 from pydantic import BaseModel, Field, model_validator
 
@@ -124,6 +126,29 @@ class Campus(BaseModel):
     def way_by_id(self) -> dict[int, Way]:
         return {w.id: w for w in self.ways}
 
+    @cached_property
+    def way_lengths(self) -> dict[int, float]:
+        """Each way's length in metres, by its id."""
+        return {w.id: self.way_length(w) for w in self.ways}
+
+    @cached_property
+    def ways_at(self) -> dict[int, list[tuple[Way, bool, int]]]:
+        """The ways at each junction: (the way, whether it leaves the junction forward, the
+        junction at its other end). Kept with the campus, as every route searches it."""
+        around: dict[int, list[tuple[Way, bool, int]]] = {j.id: [] for j in self.junctions}
+        for way in self.ways:
+            around[way.source].append((way, True, way.target))
+            around[way.target].append((way, False, way.source))
+        return around
+
+    def model_copy(self, *, update: Mapping[str, Any] | None = None, deep: bool = False) -> Campus:
+        """A copy, without what was worked out from the original (the lookups above), which
+        pydantic would carry over and which ``update`` may make untrue."""
+        copied = super().model_copy(update=update, deep=deep)
+        for name in CACHED:
+            copied.__dict__.pop(name, None)
+        return copied
+
     def place(self, id: str) -> Place:
         """The place with this id; a KeyError naming it otherwise."""
         for place in self.places:
@@ -139,6 +164,10 @@ class Campus(BaseModel):
 
     def way_length(self, way: Way) -> float:
         return polyline_length(self.way_points(way))
+
+
+CACHED = ("junction_by_id", "way_by_id", "way_lengths", "ways_at")
+"""The campus' cached properties."""
 
 
 def polyline_length(points: list[Point]) -> float:

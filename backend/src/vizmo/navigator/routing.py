@@ -121,18 +121,6 @@ straight from one to another), 2 on foot after them; always 0 when going on foot
 anywhere."""
 
 
-class _Graph:
-    """The campus' ways by junction, with their lengths, for one request's searches."""
-
-    def __init__(self, campus: Campus) -> None:
-        self.campus = campus
-        self.length = {way.id: campus.way_length(way) for way in campus.ways}
-        self.around: dict[int, list[tuple[Way, bool, int]]] = {j.id: [] for j in campus.junctions}
-        for way in campus.ways:
-            self.around[way.source].append((way, True, way.target))
-            self.around[way.target].append((way, False, way.source))
-
-
 @dataclass(frozen=True)
 class _Move:
     """How a state was reached: along a way (``step``) or by a change of mode."""
@@ -144,13 +132,13 @@ class _Move:
 class _Search:
     def __init__(
         self,
-        graph: _Graph,
+        campus: Campus,
         request: RouteRequest,
         vehicles: frozenset[Mode],
         foot_anywhere: bool,
         penalty: dict[int, float],
     ) -> None:
-        self.graph, self.request = graph, request
+        self.campus, self.request = campus, request
         self.vehicles, self.foot_anywhere, self.penalty = vehicles, foot_anywhere, penalty
         self.shortest = request.preference is Preference.SHORTEST
 
@@ -162,7 +150,7 @@ class _Search:
         return not (way.oneway and not forward and mode in VEHICLES)
 
     def _way_cost(self, way: Way, mode: Mode) -> float:
-        length = self.graph.length[way.id]
+        length = self.campus.way_lengths[way.id]
         base = length if self.shortest else length / way_speed(way, mode)
         return base * self.penalty.get(way.id, 1.0)
 
@@ -183,11 +171,11 @@ class _Search:
     def _nexts(self, state: State) -> list[tuple[State, float, Step | None]]:
         """The states one move away, with what the move costs and the way it travels."""
         junction, mode, phase = state
-        at = self.graph.campus.junction_by_id[junction]
+        at = self.campus.junction_by_id[junction]
         boardable = self._boardable(at, mode, phase)
         riding = 0 if self.foot_anywhere else 1
         out: list[tuple[State, float, Step | None]] = []
-        for way, forward, other in self.graph.around[junction]:
+        for way, forward, other in self.campus.ways_at[junction]:
             if self._travels(way, mode, forward):
                 step = Step(way.id, forward, mode)
                 out.append(((other, mode, phase), self._way_cost(way, mode), step))
@@ -232,15 +220,15 @@ class _Search:
         return moves[::-1]
 
 
-def _leg(graph: _Graph, steps: list[Step], start: int, end: int) -> Leg:
+def _leg(campus: Campus, steps: list[Step], start: int, end: int) -> Leg:
     mode = steps[0].mode
-    ways = [graph.campus.way_by_id[s.way] for s in steps]
-    distance = sum(graph.length[w.id] for w in ways)
-    duration = sum(graph.length[w.id] / way_speed(w, mode) for w in ways)
+    ways = [campus.way_by_id[s.way] for s in steps]
+    distance = sum(campus.way_lengths[w.id] for w in ways)
+    duration = sum(campus.way_lengths[w.id] / way_speed(w, mode) for w in ways)
     return Leg(mode, tuple(steps), start, end, distance, duration)
 
 
-def _route(graph: _Graph, start: int, moves: list[_Move]) -> Route:
+def _route(campus: Campus, start: int, moves: list[_Move]) -> Route:
     """The route of a search's moves: legs split where the mode changes, and the time of
     every boarding added to the duration."""
     legs: list[Leg] = []
@@ -248,17 +236,17 @@ def _route(graph: _Graph, start: int, moves: list[_Move]) -> Route:
     at = leg_start = start
     for move in moves:
         if steps and (move.step is None or move.step.mode is not steps[0].mode):
-            legs.append(_leg(graph, steps, leg_start, at))
+            legs.append(_leg(campus, steps, leg_start, at))
             steps = []
         if move.step is None:
             continue
         if not steps:
             leg_start = at
         steps.append(move.step)
-        way = graph.campus.way_by_id[move.step.way]
+        way = campus.way_by_id[move.step.way]
         at = way.target if move.step.forward else way.source
     if steps:
-        legs.append(_leg(graph, steps, leg_start, at))
+        legs.append(_leg(campus, steps, leg_start, at))
     boarding = sum(
         TRANSFER_SECONDS[leg.mode]
         for before, leg in zip([None, *legs], legs, strict=False)
@@ -299,17 +287,16 @@ def plan_routes(campus: Campus, request: RouteRequest) -> list[Route]:
         start, goal = campus.place(request.start), campus.place(request.goal)
     except KeyError as error:
         raise RoutingError(str(error.args[0])) from None
-    graph = _Graph(campus)
     found: list[Route] = []
 
     def search(vehicles: frozenset[Mode], anywhere: bool, penalty: dict[int, float]) -> None:
-        moves = _Search(graph, request, vehicles, anywhere, penalty).run(
+        moves = _Search(campus, request, vehicles, anywhere, penalty).run(
             start.junction, goal.junction
         )
         if moves is None:
             return
-        route = _route(graph, start.junction, moves)
-        if all(_overlap(route, other, graph.length) < SAME_ROUTE for other in found):
+        route = _route(campus, start.junction, moves)
+        if all(_overlap(route, other, campus.way_lengths) < SAME_ROUTE for other in found):
             found.append(route)
 
     for vehicles, anywhere in _mode_sets(request):
