@@ -8,6 +8,7 @@ import io
 import itertools
 import math
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -180,6 +181,21 @@ def test_the_rate_limit_refills_and_forgets_the_least_recent_client(
     with pytest.raises(ApiError) as refused:
         drawing.take("b")
     assert refused.value.headers == {"Retry-After": "8"}
+
+
+def test_twenty_route_pictures_asked_for_at_once_all_come(app: Api) -> None:
+    client = app.token_client("walker")
+    body = {"campus": CAMPUS, "start": "library", "goal": "stadium", "modes": ["walk"]}
+    sizes = [(160 + 8 * k, 120) for k in range(20)]  # twenty pictures, none from the cache
+
+    def picture(size: tuple[int, int]) -> tuple[int, tuple[int, int]]:
+        asked = {**body, "width": size[0], "height": size[1]}
+        answer = client.post(f"{ROUTES}/image", json=asked)
+        return answer.status_code, Image.open(io.BytesIO(answer.content)).size
+
+    with ThreadPoolExecutor(20) as pool:
+        answers = list(pool.map(picture, sizes))
+    assert answers == [(200, size) for size in sizes]
 
 
 def test_a_route_comes_as_a_movie_of_the_traveller_following_it(app: Api) -> None:
