@@ -38,8 +38,16 @@ def chromium() -> Iterator[Browser]:
             browser.close()
 
 
+WATCH_POLICY = """document.addEventListener("securitypolicyviolation", (e) => {
+  (window.__policyViolations ??= []).push(`${e.violatedDirective} ${e.blockedURI}`);
+});"""
+"""Keeps what the page's Content-Security-Policy refused, for :func:`wait_ready` to check."""
+
+
 def log_in(page: Page, url: str, username: str, password: str) -> None:
-    """Logs in through the login page, as a person would."""
+    """Logs in through the login page, as a person would (the page watched for what its
+    security policy refuses)."""
+    page.add_init_script(WATCH_POLICY)
     page.goto(f"{url}/login")
     page.fill("input[name=username]", username)
     page.fill("input[name=password]", password)
@@ -62,6 +70,8 @@ def wait_ready(page: Page) -> dict[str, Any]:
     )
     report = scene_report(page)
     assert report["error"] is None, report["error"]
+    refused = page.evaluate("() => window.__policyViolations ?? []")
+    assert refused == [], f"the security policy refused: {refused}"
     return report
 
 

@@ -13,7 +13,7 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        /** Log in: sets the session and CSRF cookies */
+        /** Log in: sets the session and CSRF cookies (failed logins are rate-limited per client: 429 with Retry-After) */
         post: operations["login_api_v1_auth_login_post"];
         delete?: never;
         options?: never;

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
 from collections.abc import Callable, Sequence
@@ -78,6 +79,18 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _log_config() -> dict[str, Any]:
+    """uvicorn's logging, its records passed through the filter that redacts credentials
+    (its access lines carry the WebSocket's ``?token=``)."""
+    from uvicorn.config import LOGGING_CONFIG
+
+    config = copy.deepcopy(LOGGING_CONFIG)
+    config["filters"] = {"redact": {"()": "vizmo.redact.RedactSecrets"}}
+    for handler in config["handlers"].values():
+        handler["filters"] = ["redact"]
+    return config
+
+
 def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
@@ -85,7 +98,8 @@ def _serve(args: argparse.Namespace) -> int:
     from vizmo.api.settings import Settings
 
     settings = Settings.from_environment(Path(args.data), render_at_start=True)
-    uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
+    app = create_app(settings)
+    uvicorn.run(app, host=args.host, port=args.port, log_level="info", log_config=_log_config())
     return 0
 
 

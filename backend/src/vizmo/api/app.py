@@ -10,6 +10,7 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
 
 from vizmo import __version__
 from vizmo.jobs.manager import JobManager
@@ -36,6 +37,7 @@ from .routes import (
     users,
     workspaces,
 )
+from .security import SecurityHeaders
 from .seeding import seed_campus, seed_demos
 from .services import Services
 from .settings import MIB, Settings
@@ -123,4 +125,14 @@ def create_app(settings: Settings) -> FastAPI:
     app.include_router(ws.router)
     app.router.routes.extend(spa.routes(settings.frontend))
     app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)
+    if settings.cors_origins:  # otherwise no cross-origin page may read an answer
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=list(settings.cors_origins),
+            allow_credentials=True,
+            allow_methods=["GET", "POST", "PUT", "PATCH", "DELETE"],
+            allow_headers=["Authorization", "Content-Type", "If-Match", "X-CSRF-Token"],
+            expose_headers=["ETag", "Retry-After"],
+        )
+    app.add_middleware(SecurityHeaders, https=settings.secure_cookies, docs=f"{API}/docs")
     return app

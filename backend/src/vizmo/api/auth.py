@@ -5,6 +5,7 @@ exist, so membership is the only way to learn of one."""
 
 from __future__ import annotations
 
+import hmac
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Annotated
@@ -71,8 +72,8 @@ def require_caller(
     if caller is None:
         raise not_authenticated()
     if caller.csrf is not None and request.method not in SAFE_METHODS:
-        sent = request.headers.get(CSRF_HEADER)
-        if sent != caller.csrf:
+        sent = request.headers.get(CSRF_HEADER, "")
+        if not hmac.compare_digest(sent.encode(), caller.csrf.encode()):
             raise ApiError(
                 403,
                 "csrf",

@@ -9,7 +9,10 @@ import time
 from collections import OrderedDict
 from collections.abc import Callable
 
+from fastapi import Request
+
 from .problems import ApiError
+from .services import Services
 
 MAX_CLIENTS = 10_000
 """Buckets kept at most; beyond that the least recently seen client's is dropped (it comes
@@ -56,3 +59,25 @@ class RateLimit:
                 detail={"retry_after": wait},
                 headers={"Retry-After": str(wait)},
             )
+
+    def refund(self, client: str, cost: float = 1.0) -> None:
+        """Give back what a call took, for a call that turned out not to count (a login
+        that succeeded)."""
+        with self.lock:
+            if client in self.buckets:
+                tokens, then = self.buckets[client]
+                self.buckets[client] = (min(self.burst, tokens + cost), then)
+
+
+def client_of(request: Request) -> str:
+    """Who a rate limit counts a request against: its client's address."""
+    return request.client.host if request.client else "unknown"
+
+
+def rate_limit(services: Services, key: str, per_minute: int, burst: int, what: str) -> RateLimit:
+    """The process' rate limit named ``key``, made on first use."""
+    limit = services.cache.get(key)
+    if limit is None:  # two first calls at once: setdefault keeps one of their limits
+        limit = services.cache.setdefault(key, RateLimit(per_minute, burst, what=what))
+    found: RateLimit = limit
+    return found

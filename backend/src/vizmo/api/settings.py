@@ -58,6 +58,14 @@ class Settings:
     within the calls above: the renderer is shared, and drawing is what costs."""
     public_drawing_burst: int = 6
     """Pictures such a client may have drawn at once."""
+    login_rate: int = 10
+    """Failed logins a minute that one client may make (each costs the server an argon2
+    hash, and guessing is what a failure is)."""
+    login_burst: int = 10
+    """Failed logins such a client may make at once."""
+    cors_origins: tuple[str, ...] = ()
+    """Other origins whose pages may call the API with the browser's credentials; none by
+    default (the web app is served by the API's own origin)."""
     render_pages: int = 1
     """Warm Chromium pages of the snapshot renderer (a second adds nothing on 2 cores)."""
     render_waiting: int = 32
@@ -79,6 +87,8 @@ class Settings:
             "admin_password": env.get("VIZMO_ADMIN_PASSWORD") or None,
             "secure_cookies": env.get("VIZMO_SECURE_COOKIES", "") in ("1", "true", "yes"),
         }
+        origins = env.get("VIZMO_CORS_ORIGINS", "")
+        values["cors_origins"] = tuple(o.strip() for o in origins.split(",") if o.strip())
         if "VIZMO_MAX_UPLOAD" in env:
             values["max_upload"] = int(env["VIZMO_MAX_UPLOAD"])
         values["jobs"] = env.get("VIZMO_JOBS", "local").strip().lower() or "local"

@@ -41,6 +41,7 @@ from celery.result import AsyncResult
 from vizmo.jobs.process import Limits, run_isolated
 from vizmo.jobs.runners import JobCallbacks
 from vizmo.jobs.spec import SPECS, Ending, JobProgress, Outcome, Spec
+from vizmo.redact import redacted
 
 TASK = "vizmo.jobs.plan"
 CHANNELS = "vizmo:job:*"
@@ -205,7 +206,7 @@ class CeleryRunner:
             self._pubsub = self.redis.pubsub(ignore_subscribe_messages=True)
             self._pubsub.psubscribe(CHANNELS)
         except redis.RedisError:
-            logger.warning("cannot reach Redis at %s", self.redis_url)
+            logger.warning("cannot reach Redis at %s", redacted(self.redis_url))
 
     def _watched(self, job_id: str) -> _Watched | None:
         with self._lock:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Response
+from fastapi import APIRouter, Depends, Request, Response
 
 from vizmo.api.auth import CSRF_COOKIE, SESSION_COOKIE, CallerDep
 from vizmo.api.problems import ApiError
+from vizmo.api.rate import client_of, rate_limit
 from vizmo.api.schemas import (
     LoginRequest,
     Me,
@@ -21,6 +22,8 @@ from vizmo.api.services import Services, get_services
 from vizmo.store import accounts
 from vizmo.store.tables import ApiToken
 
+LOGIN_RATE = "failed logins"
+"""The services cache key of the failed-login rate limit."""
 router = APIRouter(prefix="/auth", tags=["auth"])
 ServicesDep = Annotated[Services, Depends(get_services)]
 
@@ -35,14 +38,25 @@ def _token_out(row: ApiToken) -> TokenOut:
     )
 
 
-@router.post("/login", summary="Log in: sets the session and CSRF cookies")
-def login(body: LoginRequest, response: Response, services: ServicesDep) -> Me:
+@router.post(
+    "/login",
+    summary="Log in: sets the session and CSRF cookies (failed logins are rate-limited per "
+    "client: 429 with Retry-After)",
+)
+def login(body: LoginRequest, request: Request, response: Response, services: ServicesDep) -> Me:
+    settings = services.settings
+    failures = rate_limit(
+        services, LOGIN_RATE, settings.login_rate, settings.login_burst, "failed logins"
+    )
+    client = client_of(request)
+    failures.take(client)  # a try costs a token, given back when it succeeds
     with services.db.write() as session:
         user = accounts.authenticate(session, body.username, body.password)
         if user is None:
             raise ApiError(401, "bad_credentials", "wrong user name or password")
         opened = accounts.open_session(session, user)
-    secure = services.settings.secure_cookies
+    failures.refund(client)
+    secure = settings.secure_cookies
     max_age = int(accounts.SESSION_LIFETIME.total_seconds())
     response.set_cookie(
         SESSION_COOKIE,
@@ -63,8 +77,9 @@ def logout(caller: CallerDep, response: Response, services: ServicesDep) -> None
     if caller.session_token is not None:
         with services.db.write() as session:
             accounts.close_session(session, caller.session_token)
-    response.delete_cookie(SESSION_COOKIE)
-    response.delete_cookie(CSRF_COOKIE)
+    secure = services.settings.secure_cookies
+    response.delete_cookie(SESSION_COOKIE, httponly=True, samesite="lax", secure=secure)
+    response.delete_cookie(CSRF_COOKIE, samesite="lax", secure=secure)
 
 
 @router.get("/me", summary="The caller")

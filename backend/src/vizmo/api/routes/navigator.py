@@ -16,7 +16,7 @@ from pydantic import BaseModel, Field, model_validator
 from vizmo.api.auth import AdminDep, identify
 from vizmo.api.pictures import drawn
 from vizmo.api.problems import ApiError, not_authenticated, not_found
-from vizmo.api.rate import RateLimit
+from vizmo.api.rate import RateLimit, client_of, rate_limit
 from vizmo.api.services import Services, get_services
 from vizmo.navigator.campus import Campus, Mode, Place, Point, search_places
 from vizmo.navigator.directions import Kind, directions, summary
@@ -108,25 +108,17 @@ class PublicRequest(BaseModel):
     public: bool
 
 
-def _rate(services: Services, key: str = PUBLIC_RATE) -> RateLimit:
-    """The public rate limit (or, by ``key``, the drawing one)."""
-    limit = services.cache.get(key)
-    if limit is None:  # two first calls at once: setdefault keeps one of their limits
-        settings = services.settings
-        made = (
-            RateLimit(settings.public_rate, settings.public_burst)
-            if key == PUBLIC_RATE
-            else RateLimit(
-                settings.public_drawing_rate, settings.public_drawing_burst, what="pictures drawn"
-            )
-        )
-        limit = services.cache.setdefault(key, made)
-    found: RateLimit = limit
-    return found
+def _public_rate(services: Services) -> RateLimit:
+    settings = services.settings
+    return rate_limit(
+        services, PUBLIC_RATE, settings.public_rate, settings.public_burst, "requests"
+    )
 
 
-def _client(request: Request) -> str:
-    return request.client.host if request.client else "unknown"
+def _drawing_rate(services: Services) -> RateLimit:
+    settings = services.settings
+    per_minute, burst = settings.public_drawing_rate, settings.public_drawing_burst
+    return rate_limit(services, DRAWING_RATE, per_minute, burst, "pictures drawn")
 
 
 def _summary(info: campuses.CampusInfo) -> CampusSummary:
@@ -148,7 +140,7 @@ def _versioned_campus(services: Services, request: Request, name: str) -> tuple[
     if anonymous:
         if version is None or not version.public:
             raise not_authenticated()
-        _rate(services).take(_client(request))
+        _public_rate(services).take(client_of(request))
     elif version is None:
         raise not_found(f"no campus {name!r}")
     key = f"campus:{name}"
@@ -389,7 +381,7 @@ async def _route_drawn(
     except ValueError as error:  # a scene the document cannot describe
         raise ApiError(422, "invalid", f"the campus cannot be drawn: {error}") from None
     if anonymous:
-        _rate(services, DRAWING_RATE).take(_client(request), _pictures_worth(job))
+        _drawing_rate(services).take(client_of(request), _pictures_worth(job))
     picture = await drawn(services, job)
     services.pictures.put(key, picture)
     return picture
