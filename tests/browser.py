@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx2
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, BrowserContext, Page, sync_playwright
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
@@ -38,16 +38,31 @@ def chromium() -> Iterator[Browser]:
             browser.close()
 
 
-WATCH_POLICY = """document.addEventListener("securitypolicyviolation", (e) => {
-  (window.__policyViolations ??= []).push(`${e.violatedDirective} ${e.blockedURI}`);
+WATCH_POLICY = """window.__policyViolations = [];
+document.addEventListener("securitypolicyviolation", (e) => {
+  window.__policyViolations.push(`${e.violatedDirective} ${e.blockedURI}`);
 });"""
-"""Keeps what the page's Content-Security-Policy refused, for :func:`wait_ready` to check."""
+"""Keeps what a page's Content-Security-Policy refused, for :func:`assert_policy_kept`."""
+
+
+def watched_context(browser: Browser, **options: Any) -> BrowserContext:
+    """A browser context whose every page is watched for what its security policy refuses
+    (the browser tests make their contexts with it)."""
+    context = browser.new_context(**options)
+    context.add_init_script(WATCH_POLICY)
+    return context
+
+
+def assert_policy_kept(page: Page) -> None:
+    """That the page was watched (see :func:`watched_context`) and its policy refused
+    nothing."""
+    refused = page.evaluate("() => window.__policyViolations ?? null")
+    assert refused is not None, "the page is not watched: make its context with watched_context"
+    assert refused == [], f"the security policy refused: {refused}"
 
 
 def log_in(page: Page, url: str, username: str, password: str) -> None:
-    """Logs in through the login page, as a person would (the page watched for what its
-    security policy refuses)."""
-    page.add_init_script(WATCH_POLICY)
+    """Logs in through the login page, as a person would."""
     page.goto(f"{url}/login")
     page.fill("input[name=username]", username)
     page.fill("input[name=password]", password)
@@ -70,8 +85,7 @@ def wait_ready(page: Page) -> dict[str, Any]:
     )
     report = scene_report(page)
     assert report["error"] is None, report["error"]
-    refused = page.evaluate("() => window.__policyViolations ?? []")
-    assert refused == [], f"the security policy refused: {refused}"
+    assert_policy_kept(page)
     return report
 
 

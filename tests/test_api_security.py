@@ -5,11 +5,13 @@ credential in the server's log."""
 from __future__ import annotations
 
 import logging
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import httpx2
 import pytest
+from fastapi.testclient import TestClient
 from websockets.exceptions import InvalidStatus, WebSocketException
 from websockets.sync.client import connect
 
@@ -51,6 +53,17 @@ def test_every_answer_carries_the_policys_headers(app: Api) -> None:
     assert "https://cdn.jsdelivr.net" in docs and "frame-ancestors 'none'" in docs
 
 
+def test_an_internal_error_carries_them_too(app: Api) -> None:
+    def broken() -> None:
+        raise RuntimeError("a bug")
+
+    app.app.add_api_route(f"{API}/broken", broken)
+    answer = TestClient(app.app, raise_server_exceptions=False).get(f"{API}/broken")
+    assert answer.status_code == 500 and answer.json()["error"] == "internal"
+    assert answer.headers["content-security-policy"] == PAGE_POLICY
+    assert answer.headers["x-content-type-options"] == "nosniff"
+
+
 def test_over_https_browsers_are_told_to_keep_to_it(tmp_path: Path, fast_passwords: None) -> None:
     with Api(make_app(tmp_path / "data", None, secure_cookies=True)) as secure:
         assert (
@@ -80,6 +93,8 @@ def test_no_other_origin_may_read_an_answer_unless_configured(
         assert allowed["access-control-allow-credentials"] == "true"
         refused = other.options(f"{API}/workspaces", headers=preflight)
         assert "access-control-allow-origin" not in refused.headers
+    with pytest.raises(ValueError, match="'\\*' is not one"):
+        make_app(tmp_path / "any", None, cors_origins=("*",))
 
 
 def test_failed_logins_are_limited_per_client(app: Api) -> None:
@@ -98,6 +113,16 @@ def test_failed_logins_are_limited_per_client(app: Api) -> None:
     assert client.post(login, json=right).status_code == 429
 
 
+def test_wrong_old_passwords_count_as_failed_logins(app: Api) -> None:
+    admin = app.admin
+    change = {"old_password": "guess", "new_password": "a-new-password-1"}
+    assert [admin.put(f"{API}/auth/password", json=change).status_code for _ in range(3)] == [
+        403
+    ] * 3
+    limited = admin.put(f"{API}/auth/password", json=change)
+    assert "too many failed logins" in error_of(limited, 429)["message"]
+
+
 def test_credentials_are_redacted_from_log_lines() -> None:
     assert redacted("GET /ws/workspaces/1?token=abc.DEF-123&x=1 HTTP/1.1") == (
         "GET /ws/workspaces/1?token=[redacted]&x=1 HTTP/1.1"
@@ -109,12 +134,25 @@ def test_credentials_are_redacted_from_log_lines() -> None:
         redacted("postgresql://vizmo:pw@host/vizmo") == "postgresql://vizmo:[redacted]@host/vizmo"
     )
     assert redacted("no secret here: /api/v1/health") == "no secret here: /api/v1/health"
+    assert redacted("/x?csrf_token=abc&page=2#top") == "/x?csrf_token=[redacted]&page=2#top"
+    assert redacted("mytokens=3") == "mytokens=3"  # a name that only contains the word
     record = logging.LogRecord(
         "uvicorn.access", 20, "", 0, '%s - "%s" %d', ("1.2.3.4", "GET /?password=x", 200), None
     )
     assert RedactSecrets().filter(record) and record.getMessage() == (
         '1.2.3.4 - "GET /?password=[redacted]" 200'
     )
+    # A credential in the template is redacted with its argument, and nothing is left over.
+    templated = logging.LogRecord("x", 30, "", 0, "sent token=%s to %s", ("abc", "b"), None)
+    assert (
+        RedactSecrets().filter(templated) and templated.getMessage() == "sent token=[redacted] to b"
+    )
+    try:
+        raise ValueError("cannot reach redis://:s3cret@db:6379")
+    except ValueError:
+        failed = logging.LogRecord("x", 40, "", 0, "failed", (), sys.exc_info())
+    assert RedactSecrets().filter(failed) and failed.exc_text is not None
+    assert "s3cret" not in failed.exc_text and ":[redacted]@db" in failed.exc_text
 
 
 def test_the_servers_log_holds_no_token(tmp_path: Path) -> None:

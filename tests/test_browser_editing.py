@@ -19,7 +19,15 @@ import pytest
 from playwright.sync_api import Browser, BrowserContext, Page
 
 from tests.api_support import crossing_files, scene_files
-from tests.browser import VIEWPORT, ApiClient, chromium, log_in, scene_report, wait_ready
+from tests.browser import (
+    VIEWPORT,
+    ApiClient,
+    chromium,
+    log_in,
+    scene_report,
+    wait_ready,
+    watched_context,
+)
 from tests.servers import Served, vizmo_serve
 
 PASSWORD = "editing-admin-pw"
@@ -60,7 +68,7 @@ def browser() -> Iterator[Browser]:
 
 
 def _context(browser: Browser, server: Served, username: str, password: str) -> BrowserContext:
-    context = browser.new_context(viewport=VIEWPORT)  # type: ignore[arg-type]
+    context = watched_context(browser, viewport=VIEWPORT)
     page = context.new_page()
     log_in(page, server.url, username, password)
     page.close()

@@ -9,7 +9,14 @@ from collections.abc import Iterator
 import pytest
 from playwright.sync_api import Browser, Page
 
-from tests.browser import VIEWPORT, ApiClient, chromium, log_in
+from tests.browser import (
+    VIEWPORT,
+    ApiClient,
+    assert_policy_kept,
+    chromium,
+    log_in,
+    watched_context,
+)
 from tests.servers import Served, vizmo_serve
 
 PASSWORD = "navigator-admin-pw"
@@ -46,7 +53,7 @@ def cards(page: Page) -> list[str]:
 
 
 def test_routes_are_found_by_clicking_places_and_told(browser: Browser, server: Served) -> None:
-    context = browser.new_context(viewport=VIEWPORT)  # type: ignore[arg-type]
+    context = watched_context(browser, viewport=VIEWPORT)
     page = context.new_page()
     log_in(page, server.url, "admin", PASSWORD)
     page.get_by_text("Campus navigator").click()
@@ -85,11 +92,12 @@ def test_routes_are_found_by_clicking_places_and_told(browser: Browser, server: 
         " return v && v.readyState >= 2 && v.videoWidth === 960 && v.duration >= 4; }",
         timeout=120_000,
     )
+    assert_policy_kept(page)  # the blob: picture and movie among what the page loaded
     context.close()
 
 
 def test_a_public_campus_opens_without_a_login(browser: Browser, server: Served) -> None:
-    context = browser.new_context(viewport=VIEWPORT)  # type: ignore[arg-type]
+    context = watched_context(browser, viewport=VIEWPORT)
     page = context.new_page()
     page.goto(f"{server.url}/navigator")
     page.get_by_text("No campus is open to everyone").wait_for()

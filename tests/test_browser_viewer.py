@@ -19,7 +19,15 @@ from PIL import Image
 from playwright.sync_api import Browser, BrowserContext, Page
 
 from tests.api_support import scene_files
-from tests.browser import VIEWPORT, ApiClient, chromium, log_in, scene_report, wait_ready
+from tests.browser import (
+    VIEWPORT,
+    ApiClient,
+    chromium,
+    log_in,
+    scene_report,
+    wait_ready,
+    watched_context,
+)
 from tests.samples_roadmap import hand_map_file
 from tests.servers import Served, vizmo_serve
 from vizmo.demo.scenes import narrow
@@ -100,7 +108,7 @@ def browser() -> Iterator[Browser]:
 @pytest.fixture(scope="module")
 def logged_in(browser: Browser, server: Served) -> dict[str, Any]:
     """The storage state (cookies) of a login through the login page."""
-    context = browser.new_context(viewport=VIEWPORT)  # type: ignore[arg-type]
+    context = watched_context(browser, viewport=VIEWPORT)
     page = context.new_page()
     log_in(page, server.url, "admin", PASSWORD)
     state: dict[str, Any] = context.storage_state()  # type: ignore[assignment]
@@ -110,9 +118,10 @@ def logged_in(browser: Browser, server: Served) -> dict[str, Any]:
 
 @pytest.fixture
 def context(browser: Browser, logged_in: dict[str, Any]) -> Iterator[BrowserContext]:
-    made = browser.new_context(
-        viewport=VIEWPORT,  # type: ignore[arg-type]
-        storage_state=logged_in,  # type: ignore[arg-type]
+    made = watched_context(
+        browser,
+        viewport=VIEWPORT,
+        storage_state=logged_in,
         accept_downloads=True,
     )
     yield made
@@ -151,7 +160,7 @@ def red_pixels(image: np.ndarray) -> int:
 
 
 def test_logging_in_lists_the_demo_workspaces(browser: Browser, server: Served) -> None:
-    context = browser.new_context(viewport=VIEWPORT)  # type: ignore[arg-type]
+    context = watched_context(browser, viewport=VIEWPORT)
     page = context.new_page()
     page.goto(f"{server.url}/workspaces")
     page.wait_for_selector("input[name=password]")  # not logged in: the login page

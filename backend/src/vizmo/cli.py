@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from vizmo.commands import campus, plan, remote, snapshot, worker
+from vizmo.commands import campus, load, plan, remote, snapshot, worker
 from vizmo.errors import FormatError
 
 EXIT_BAD_INPUT = 2
@@ -80,14 +80,16 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _log_config() -> dict[str, Any]:
-    """uvicorn's logging, its records passed through the filter that redacts credentials
-    (its access lines carry the WebSocket's ``?token=``)."""
+    """uvicorn's logging, and the root logger's, every record passed through the filter that
+    redacts credentials (uvicorn's lines carry the WebSocket's ``?token=``)."""
     from uvicorn.config import LOGGING_CONFIG
 
     config = copy.deepcopy(LOGGING_CONFIG)
     config["filters"] = {"redact": {"()": "vizmo.redact.RedactSecrets"}}
     for handler in config["handlers"].values():
         handler["filters"] = ["redact"]
+    # The app's own loggers (and the libraries'), warnings and up, through the same filter.
+    config["root"] = {"handlers": ["default"], "level": "WARNING"}
     return config
 
 
@@ -140,6 +142,7 @@ def build_parser() -> _Parser:
     remote.register(commands)
     plan.register(commands)
     snapshot.register(commands)
+    load.register(commands)
     campus.register(commands)
     return parser
 

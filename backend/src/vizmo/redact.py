@@ -8,10 +8,13 @@ import logging
 import re
 
 SECRETS = [
-    # A query parameter that carries a credential (the WebSocket's ?token=).
-    (re.compile(r"(?i)\b((?:access_)?token|password|secret|csrf)=[^&\s\"']+"), r"\1=[redacted]"),
+    # A query parameter that carries a credential (?token=, ?csrf_token=, ?password=).
+    (
+        re.compile(r"(?i)(?:(?<=[?&;\s])|^)([\w-]*(?:token|password|secret|csrf))=[^&\s\"'#]+"),
+        r"\1=[redacted]",
+    ),
     # A password in a URL (redis://:password@host, postgresql://user:password@host).
-    (re.compile(r"(://[^:/@\s]*):[^@\s/]+@"), r"\1:[redacted]@"),
+    (re.compile(r"(://[^:/@\s]*):[^\s/?#]+@"), r"\1:[redacted]@"),
 ]
 
 
@@ -23,16 +26,19 @@ def redacted(text: str) -> str:
 
 
 class RedactSecrets(logging.Filter):
-    """A log filter that redacts credentials (see :func:`redacted`) from every record, its
-    arguments included (uvicorn passes the request line as one)."""
+    """A log filter that redacts credentials (see :func:`redacted`) from every record: its
+    arguments (uvicorn's access lines are formatted from them), its message when that holds
+    one (then formatted whole, so that no argument is left over), and its traceback."""
 
     def filter(self, record: logging.LogRecord) -> bool:
-        if isinstance(record.msg, str):
-            record.msg = redacted(record.msg)
         if isinstance(record.args, tuple):
             record.args = tuple(redacted(a) if isinstance(a, str) else a for a in record.args)
         elif isinstance(record.args, dict):
             record.args = {
                 k: redacted(v) if isinstance(v, str) else v for k, v in record.args.items()
             }
+        if isinstance(record.msg, str) and redacted(record.msg) != record.msg:
+            record.msg, record.args = redacted(record.getMessage()), ()
+        if record.exc_info and not record.exc_text:
+            record.exc_text = redacted(logging.Formatter().formatException(record.exc_info))
         return True

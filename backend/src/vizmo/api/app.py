@@ -125,6 +125,8 @@ def create_app(settings: Settings) -> FastAPI:
     app.include_router(ws.router)
     app.router.routes.extend(spa.routes(settings.frontend))
     app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)
+    if "*" in settings.cors_origins:  # with credentials, Starlette would echo any origin
+        raise ValueError("VIZMO_CORS_ORIGINS names origins; '*' is not one")
     if settings.cors_origins:  # otherwise no cross-origin page may read an answer
         app.add_middleware(
             CORSMiddleware,
@@ -134,5 +136,5 @@ def create_app(settings: Settings) -> FastAPI:
             allow_headers=["Authorization", "Content-Type", "If-Match", "X-CSRF-Token"],
             expose_headers=["ETag", "Retry-After"],
         )
-    app.add_middleware(SecurityHeaders, https=settings.secure_cookies, docs=f"{API}/docs")
+    app.add_middleware(SecurityHeaders, https=settings.secure_cookies)
     return app

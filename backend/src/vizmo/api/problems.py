@@ -14,6 +14,8 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from vizmo.errors import FormatError
 from vizmo.store.errors import ConflictError, InvalidInputError, NotFoundError, StoreError
 
+from .security import policy_headers
+
 
 class ApiError(Exception):
     def __init__(
@@ -122,11 +124,16 @@ def install(app: FastAPI) -> None:
         return JSONResponse(body("invalid", message, detail=problems), status_code=422)
 
     @app.exception_handler(Exception)
-    async def _internal(_request: Request, error: Exception) -> JSONResponse:
-        """A bug, not bad input: still answered in the one error shape (and logged)."""
+    async def _internal(request: Request, error: Exception) -> JSONResponse:
+        """A bug, not bad input: still answered in the one error shape (and logged), with
+        the security policy's headers, as Starlette answers it outside every middleware."""
         logger.exception("internal error", exc_info=error)
+        https = request.app.state.services.settings.secure_cookies
+        headers = {k.decode(): v.decode() for k, v in policy_headers(request.url.path, https=https)}
         return JSONResponse(
-            body("internal", f"internal error: {type(error).__name__}"), status_code=500
+            body("internal", f"internal error: {type(error).__name__}"),
+            status_code=500,
+            headers=headers,
         )
 
     @app.exception_handler(StarletteHTTPException)

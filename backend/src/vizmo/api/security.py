@@ -28,6 +28,7 @@ PAGE_POLICY = "; ".join(
         "frame-ancestors 'none'",
     ]
 )
+DOCS = "/api/v1/docs"
 DOCS_CDN = "https://cdn.jsdelivr.net"
 DOCS_POLICY = (
     f"default-src 'self'; script-src 'self' 'unsafe-inline' {DOCS_CDN}; "
@@ -44,20 +45,30 @@ COMMON_HEADERS = [
 HSTS = (b"strict-transport-security", b"max-age=31536000")
 
 
-class SecurityHeaders:
-    """ASGI middleware: the policy's headers on every HTTP answer (HSTS too when the app is
-    served over HTTPS, which secure cookies say), keeping any an answer set itself."""
+def policy_headers(path: str, *, https: bool) -> list[tuple[bytes, bytes]]:
+    """The policy's headers of an answer to ``path`` (HSTS when served over HTTPS, which
+    secure cookies say)."""
+    policy = DOCS_POLICY if path.startswith(DOCS) else PAGE_POLICY
+    return [
+        *COMMON_HEADERS,
+        *([HSTS] if https else []),
+        (b"content-security-policy", policy.encode()),
+    ]
 
-    def __init__(self, app: ASGIApp, *, https: bool, docs: str) -> None:
-        self.app, self.docs = app, docs
-        self.headers = [*COMMON_HEADERS, *([HSTS] if https else [])]
+
+class SecurityHeaders:
+    """ASGI middleware: the policy's headers on every HTTP answer, keeping any an answer set
+    itself. (The answer to an unhandled error is made outside any middleware: its handler
+    adds them itself.)"""
+
+    def __init__(self, app: ASGIApp, *, https: bool) -> None:
+        self.app, self.https = app, https
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        policy = DOCS_POLICY if scope["path"].startswith(self.docs) else PAGE_POLICY
-        added = [*self.headers, (b"content-security-policy", policy.encode())]
+        added = policy_headers(scope["path"], https=self.https)
 
         async def sending(message: Message) -> None:
             if message["type"] == "http.response.start":

@@ -8,7 +8,7 @@ from fastapi import APIRouter, Depends, Request, Response
 
 from vizmo.api.auth import CSRF_COOKIE, SESSION_COOKIE, CallerDep
 from vizmo.api.problems import ApiError
-from vizmo.api.rate import client_of, rate_limit
+from vizmo.api.rate import RateLimit, client_of, rate_limit
 from vizmo.api.schemas import (
     LoginRequest,
     Me,
@@ -38,6 +38,14 @@ def _token_out(row: ApiToken) -> TokenOut:
     )
 
 
+def _failures(services: Services) -> RateLimit:
+    """The limit on failed logins (and wrong old passwords), per client."""
+    settings = services.settings
+    return rate_limit(
+        services, LOGIN_RATE, settings.login_rate, settings.login_burst, "failed logins"
+    )
+
+
 @router.post(
     "/login",
     summary="Log in: sets the session and CSRF cookies (failed logins are rate-limited per "
@@ -45,10 +53,7 @@ def _token_out(row: ApiToken) -> TokenOut:
 )
 def login(body: LoginRequest, request: Request, response: Response, services: ServicesDep) -> Me:
     settings = services.settings
-    failures = rate_limit(
-        services, LOGIN_RATE, settings.login_rate, settings.login_burst, "failed logins"
-    )
-    client = client_of(request)
+    failures, client = _failures(services), client_of(request)
     failures.take(client)  # a try costs a token, given back when it succeeds
     with services.db.write() as session:
         user = accounts.authenticate(session, body.username, body.password)
@@ -88,12 +93,19 @@ def me(caller: CallerDep) -> Me:
 
 
 @router.put("/password", status_code=204, summary="Change one's own password")
-def change_password(body: PasswordChange, caller: CallerDep, services: ServicesDep) -> None:
+def change_password(
+    body: PasswordChange, request: Request, caller: CallerDep, services: ServicesDep
+) -> None:
+    """A wrong old password counts as a failed login (someone with a stolen session could
+    otherwise guess it at will)."""
+    failures, client = _failures(services), client_of(request)
+    failures.take(client)
     with services.db.write() as session:
         user = accounts.authenticate(session, caller.user.username, body.old_password)
         if user is None:
             raise ApiError(403, "bad_credentials", "the old password is wrong")
         accounts.set_password(session, user, body.new_password, keep_session=caller.session_token)
+    failures.refund(client)
 
 
 @router.get("/tokens", summary="The caller's live API tokens (never their secrets)")

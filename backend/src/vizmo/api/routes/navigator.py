@@ -109,6 +109,7 @@ class PublicRequest(BaseModel):
 
 
 def _public_rate(services: Services) -> RateLimit:
+    """The limit on calls to a public campus without a login, per client."""
     settings = services.settings
     return rate_limit(
         services, PUBLIC_RATE, settings.public_rate, settings.public_burst, "requests"
@@ -116,6 +117,7 @@ def _public_rate(services: Services) -> RateLimit:
 
 
 def _drawing_rate(services: Services) -> RateLimit:
+    """The limit on pictures drawn for callers without a login, per client."""
     settings = services.settings
     per_minute, burst = settings.public_drawing_rate, settings.public_drawing_burst
     return rate_limit(services, DRAWING_RATE, per_minute, burst, "pictures drawn")
