@@ -8,7 +8,7 @@ DATA ?= data
 SCHEMA := shared-schema
 
 .PHONY: install system-deps system-deps-run frontend-build frontend-check run test lint typecheck \
-	pytest schema schema-check bench fuzz clean
+	pytest schema schema-check bench fuzz contract clean
 
 $(STAMP): backend/pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || \
@@ -111,6 +111,10 @@ bench: install
 
 fuzz: install
 	$(BIN)/python bench/fuzz_readers.py
+
+# The long run of the API contract test: 200 generated requests per operation.
+contract: install
+	VIZMO_CONTRACT_EXAMPLES=200 $(BIN)/pytest -p no:xdist tests/test_api_contract.py
 
 # shared-schema/ (see its README): files generated from the pydantic models, then the
 # TypeScript types generated from its openapi.json. npm installs only the tools pinned by its

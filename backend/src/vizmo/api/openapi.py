@@ -16,6 +16,7 @@ from vizmo.scene.document import SceneDocument
 from vizmo.scene.layouts import BufferLayout
 
 from .messages import CLIENT_MESSAGES, EVENT_PAYLOADS, SERVER_MESSAGES
+from .problems import ErrorBody
 
 JsonObject = dict[str, Any]
 OPENAPI_REFS = "#/components/schemas/{model}"
@@ -131,12 +132,34 @@ def _merge(definitions: dict[str, JsonObject], more: Mapping[str, JsonObject]) -
         _add(definitions, name, schema)
 
 
+def _declare_errors(document: JsonObject, schemas: dict[str, JsonObject]) -> None:
+    """Every operation's refusals and errors (4XX, 5XX) declared as what the app answers,
+    its one error shape, in place of FastAPI's own 422 body, which the app never sends."""
+    schemas["ErrorBody"] = ErrorBody.model_json_schema(ref_template=OPENAPI_REFS)
+    error = {
+        "description": "A refusal or an error (see its `error` and `message`)",
+        "content": {
+            "application/json": {"schema": {"$ref": OPENAPI_REFS.format(model="ErrorBody")}}
+        },
+    }
+    for operations in document.get("paths", {}).values():
+        for operation in operations.values():
+            responses = operation.setdefault("responses", {})
+            responses.pop("422", None)
+            responses.setdefault("4XX", error)
+            responses.setdefault("5XX", error)
+    for unused in ("HTTPValidationError", "ValidationError"):
+        schemas.pop(unused, None)
+
+
 def extend(document: JsonObject) -> JsonObject:
-    """``document`` with the message, scene and buffer schemas added to its components."""
+    """``document`` with the message, scene and buffer schemas added to its components, and
+    the errors each operation may answer."""
     components = document.setdefault("components", {})
     schemas: dict[str, JsonObject] = components.setdefault("schemas", {})
     _merge(schemas, message_definitions(OPENAPI_REFS))
     _merge(schemas, scene_definitions(OPENAPI_REFS))
+    _declare_errors(document, schemas)
     return document
 
 

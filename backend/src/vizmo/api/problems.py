@@ -9,6 +9,7 @@ from typing import Any
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from vizmo.errors import FormatError
@@ -44,6 +45,16 @@ def forbidden(message: str) -> ApiError:
 
 def not_found(message: str = "not found") -> ApiError:
     return ApiError(404, "not_found", message)
+
+
+class ErrorBody(BaseModel):
+    """What every refusal and error answers, whatever its status."""
+
+    error: str = Field(description="what kind: invalid, not_found, conflict, format_error, ...")
+    message: str = Field(description="what went wrong, for a person")
+    file: str | None = Field(description="the file at fault, when one is")
+    line: int | None = Field(description="its line, when one is known")
+    detail: Any = Field(description="more, by kind (a format error's column, 422's problems)")
 
 
 def body(
