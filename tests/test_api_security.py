@@ -62,6 +62,7 @@ def test_an_internal_error_carries_them_too(app: Api) -> None:
     assert answer.status_code == 500 and answer.json()["error"] == "internal"
     assert answer.headers["content-security-policy"] == PAGE_POLICY
     assert answer.headers["x-content-type-options"] == "nosniff"
+    assert answer.headers["connection"] == "close"
 
 
 def test_over_https_browsers_are_told_to_keep_to_it(tmp_path: Path, fast_passwords: None) -> None:

@@ -137,10 +137,14 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(Exception)
     async def _internal(request: Request, error: Exception) -> JSONResponse:
         """A bug, not bad input: still answered in the one error shape (and logged), with
-        the security policy's headers, as Starlette answers it outside every middleware."""
+        the security policy's headers, as Starlette answers it outside every middleware,
+        and the connection closed."""
         logger.exception("internal error", exc_info=error)
         https = request.app.state.services.settings.secure_cookies
         headers = {k.decode(): v.decode() for k, v in policy_headers(request.url.path, https=https)}
+        # uvicorn drops the connection after an unhandled error: say so, or the client's
+        # next request on it is reset.
+        headers["Connection"] = "close"
         return JSONResponse(
             body("internal", f"internal error: {type(error).__name__}"),
             status_code=500,

@@ -7,10 +7,12 @@ fingerprint, so the compute routes cost a parse once and then only the computati
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 import tempfile
 import threading
+import time
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,8 +36,12 @@ from .services import Services
 T = TypeVar("T")
 CACHE_ENTRIES = 32
 KEPT_CHECKOUTS = 4
-"""Checkouts kept per workspace: older ones go (a request still reading one keeps its
-links; on POSIX a removed directory entry does not disturb open files)."""
+"""Checkouts kept per workspace whatever their age; older ones go once unused for
+:data:`CHECKOUT_GRACE`."""
+CHECKOUT_GRACE = 120.0
+"""Seconds a checkout is kept after its last use: a request that took one reads its files
+for a while after (under many saves, a checkout went before the request that took it had
+read its files: a 500, or a 422 blaming a file that is there)."""
 
 
 @dataclass(frozen=True)
@@ -107,7 +113,9 @@ def checkout(services: Services, workspace_id: str) -> Checkout:
     fingerprint = _fingerprint(heads)
     root = services.settings.data / "checkouts" / workspace_id
     folder = root / fingerprint
-    if not folder.exists():
+    try:
+        os.utime(folder)  # used now: kept for CHECKOUT_GRACE more
+    except FileNotFoundError:
         root.mkdir(parents=True, exist_ok=True)
         building = Path(tempfile.mkdtemp(dir=root, prefix=".building-"))
         for path, blob in heads.items():
@@ -126,13 +134,22 @@ def checkout(services: Services, workspace_id: str) -> Checkout:
     return Checkout(workspace_id, folder, fingerprint, heads)
 
 
+def _last_used(folder: Path) -> float:
+    try:
+        return folder.stat().st_mtime
+    except FileNotFoundError:  # pruned meanwhile by another request
+        return math.inf
+
+
 def _prune(root: Path, keep: Path) -> None:
-    done = sorted(
-        (p for p in root.iterdir() if not p.name.startswith(".") and p != keep),
-        key=lambda p: p.stat().st_mtime,
-    )
+    """Remove the checkouts beyond the newest :data:`KEPT_CHECKOUTS` that have gone unused
+    for :data:`CHECKOUT_GRACE`."""
+    used = {p: _last_used(p) for p in root.iterdir() if not p.name.startswith(".") and p != keep}
+    done = sorted(used, key=used.__getitem__)
+    stale = time.time() - CHECKOUT_GRACE
     for old in done[: max(0, len(done) - (KEPT_CHECKOUTS - 1))]:
-        shutil.rmtree(old, ignore_errors=True)
+        if used[old] < stale:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def _read(found: Checkout, path: str, reader: Callable[[Path], T]) -> T:

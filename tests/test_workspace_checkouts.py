@@ -1,0 +1,41 @@
+"""Checkouts of a workspace's files (the folders readers read from): a checkout a request
+has just taken outlives the saves after it, and goes once unused for a while."""
+
+from __future__ import annotations
+
+import os
+import time
+
+from fastapi.testclient import TestClient
+
+from tests import api_support
+from tests.api_support import Api, upload
+from vizmo.api.workspace_files import CHECKOUT_GRACE, KEPT_CHECKOUTS, checkout
+
+started = api_support.scene_workspace
+fast_passwords = api_support.fast_passwords
+
+
+def _save(client: TestClient, workspace: str, k: int) -> None:
+    """A new file: the workspace's files change, so the next read takes a new checkout."""
+    answer = upload(client, workspace, {f"notes{k}.txt": f"note {k}\n".encode()})
+    assert answer.status_code == 201, answer.text
+
+
+def test_a_taken_checkout_outlives_the_saves_after_it(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    app, client, workspace = started
+    services = app.app.state.services
+    taken = checkout(services, workspace)
+    for k in range(2 * KEPT_CHECKOUTS):
+        _save(client, workspace, k)
+        checkout(services, workspace)
+    assert taken.local("narrow.env").is_file()  # still readable by the request that took it
+    # Unused for longer than the grace, it goes with the next new checkout; the newest stay.
+    past = time.time() - CHECKOUT_GRACE - 1
+    os.utime(taken.folder, (past, past))
+    _save(client, workspace, 99)
+    newest = checkout(services, workspace)
+    assert not taken.folder.exists() and newest.local("notes99.txt").is_file()
+    assert len(list(taken.folder.parent.iterdir())) >= KEPT_CHECKOUTS
