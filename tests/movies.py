@@ -1,18 +1,16 @@
 """What a movie file holds, read by the tests: an MP4's video track (its codec, size and
 frame count, from the ISO boxes), a WebM's EBML header and codec, and a movie's frames
-decoded by Chromium's own player, as PNGs."""
+decoded by FFmpeg, as PNGs."""
 
 from __future__ import annotations
 
-import base64
+import io
 import struct
-import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from playwright.sync_api import sync_playwright
-
-from vizmo.render.chromium import CHROMIUM, Backend, chromium_args
+import av
+from PIL import Image
 
 EBML = b"\x1a\x45\xdf\xa3"
 
@@ -69,38 +67,20 @@ def webm_codec(data: bytes) -> str:
     return data[found : found + 5].decode()
 
 
-DECODE = """async ([url, times]) => {
-  const video = document.createElement("video");
-  video.muted = true;
-  video.src = url;
-  await new Promise((ok, fail) => {
-    video.onloadeddata = ok;
-    video.onerror = () => fail(new Error("no video"));
-  });
-  const canvas = document.createElement("canvas");
-  canvas.width = video.videoWidth;
-  canvas.height = video.videoHeight;
-  const pictures = [];
-  for (const time of times) {
-    video.currentTime = time;
-    await new Promise((ok) => { video.onseeked = ok; });
-    canvas.getContext("2d").drawImage(video, 0, 0);
-    pictures.push(canvas.toDataURL("image/png"));
-  }
-  return pictures;
-}"""
-
-
 def decoded_frames(data: bytes, media_type: str, times: list[float]) -> list[bytes]:
-    """PNGs of a movie at the given times (seconds), as Chromium plays it."""
-    url = f"data:{media_type};base64,{base64.b64encode(data).decode()}"
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(
-            executable_path=str(CHROMIUM), args=chromium_args(Backend.LLVMPIPE, uuid.uuid4().hex)
-        )
-        try:
-            page = browser.new_page()
-            urls: list[str] = page.evaluate(DECODE, [url, times])
-        finally:
-            browser.close()
-    return [base64.b64decode(u.split(",", 1)[1]) for u in urls]
+    """PNGs of a movie's frames shown at the given times (seconds): for each, the last frame
+    that starts by then, decoded by FFmpeg (PyAV), whatever the machine's speed."""
+    assert media_type in ("video/mp4", "video/webm"), media_type
+    with av.open(io.BytesIO(data), mode="r") as container:
+        stream = container.streams.video[0]
+        frames = [
+            (float(f.time or 0.0), f.to_ndarray(format="rgb24")) for f in container.decode(stream)
+        ]
+    pictures = []
+    for time in times:
+        shown = [pixels for start, pixels in frames if start <= time + 1e-9]
+        assert shown, f"no frame by {time} s"
+        out = io.BytesIO()
+        Image.fromarray(shown[-1]).save(out, format="PNG")
+        pictures.append(out.getvalue())
+    return pictures
