@@ -97,16 +97,13 @@ async function render(request: RenderRequest): Promise<string> {
       ? await pixelsToPng(viewer.pixels(request.width, request.height, { keep: true }))
       : await recordViewerMovie(viewer, {
           ...request.movie,
-          ...size(request),
+          width: request.width,
+          height: request.height,
           codecs: SERVER_CODECS[request.movie.format],
           keepTarget: true,
         });
   document.body.dataset["state"] = "drawn";
   return blobToDataUrl(drawn);
-}
-
-function size(request: RenderRequest): { width: number; height: number } {
-  return { width: request.width, height: request.height };
 }
 
 /** Requests draw one at a time, each on the one view. */

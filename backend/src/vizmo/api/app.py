@@ -37,7 +37,7 @@ from .routes import (
     users,
     workspaces,
 )
-from .security import SecurityHeaders
+from .security import DOCS, SecurityHeaders
 from .seeding import seed_campus, seed_demos
 from .services import Services
 from .settings import MIB, Settings
@@ -97,9 +97,9 @@ def create_app(settings: Settings) -> FastAPI:
         version=__version__,
         summary="See, edit and run motion-planning problems",
         openapi_url=f"{API}/openapi.json",
-        docs_url=f"{API}/docs",
+        docs_url=DOCS,
         redoc_url=None,
-        swagger_ui_oauth2_redirect_url=f"{API}/docs/oauth2-redirect",
+        swagger_ui_oauth2_redirect_url=f"{DOCS}/oauth2-redirect",
         lifespan=lifespan,
     )
     app.state.services = services

@@ -29,6 +29,7 @@ PAGE_POLICY = "; ".join(
     ]
 )
 DOCS = "/api/v1/docs"
+"""Where the app serves its API docs (their page gets :data:`DOCS_POLICY`)."""
 DOCS_CDN = "https://cdn.jsdelivr.net"
 DOCS_POLICY = (
     f"default-src 'self'; script-src 'self' 'unsafe-inline' {DOCS_CDN}; "

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from vizmo.errors import FormatError
@@ -24,22 +26,27 @@ def decode(data: bytes, file: str | None = None) -> str:
         return data.decode("latin-1")
 
 
-def read_text(path: str | os.PathLike[str]) -> str:
-    name = os.fspath(path)
+@contextmanager
+def reading(name: str) -> Iterator[None]:
+    """Reading file ``name``: an OSError becomes the FormatError that names the file."""
     try:
-        size = os.path.getsize(name)
-        if size > MAX_TEXT_BYTES:
-            raise FormatError(f"file too large ({size} bytes)", file=name)
-        with open(name, "rb") as handle:
-            data = handle.read()
-    except FormatError:
-        raise
+        yield
     except IsADirectoryError:
         raise FormatError("is a directory, not a file", file=name) from None
     except FileNotFoundError:
         raise FormatError("no such file", file=name) from None
     except OSError as error:
         raise FormatError(f"cannot read: {error.strerror or error}", file=name) from None
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    name = os.fspath(path)
+    with reading(name):
+        size = os.path.getsize(name)
+        if size > MAX_TEXT_BYTES:
+            raise FormatError(f"file too large ({size} bytes)", file=name)
+        with open(name, "rb") as handle:
+            data = handle.read()
     return decode(data, name)
 
 

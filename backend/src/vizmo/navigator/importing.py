@@ -51,6 +51,7 @@ import numpy.typing as npt
 import shapely
 
 from vizmo.errors import FormatError
+from vizmo.formats.textio import reading
 from vizmo.navigator import osmtags
 from vizmo.navigator.campus import Campus, Junction, Mode, Place, PlaceKind, Point, Way
 from vizmo.navigator.geojson import read_geojson
@@ -123,16 +124,8 @@ def parse_map(data: bytes, file: str) -> MapData:
 
 def _read_bytes(file: str) -> bytes:
     """The file's bytes, refused beyond :data:`MAX_BYTES` (no more than that is read)."""
-    try:
-        with open(file, "rb") as handle:
-            data = handle.read(MAX_BYTES + 1)
-    except IsADirectoryError:
-        raise FormatError("is a directory, not a file", file=file) from None
-    except FileNotFoundError:
-        raise FormatError("no such file", file=file) from None
-    except OSError as error:
-        raise FormatError(f"cannot read: {error.strerror or error}", file=file) from None
-    return data
+    with reading(file), open(file, "rb") as handle:
+        return handle.read(MAX_BYTES + 1)
 
 
 @dataclass(frozen=True)
