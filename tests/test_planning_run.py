@@ -129,9 +129,11 @@ def test_one_shot_planners_report_counts_while_they_solve() -> None:
     result = plan_request(
         gap_problem(),
         ACROSS,
-        PlanRequest(planner="FMT", time_limit=3.0, seed=2, params={"num_samples": 200}),
+        # 2,000 samples take FMT ~0.1 s here, so reports every 0.01 s come several times
+        # while it solves (with 200 an idle machine solved before the first report).
+        PlanRequest(planner="FMT", time_limit=3.0, seed=2, params={"num_samples": 2000}),
         progress=reports.append,
-        progress_every=0.05,
+        progress_every=0.01,
     )
     assert result.exact and len(reports) >= 2
     assert reports[-1].snapshot is not None and reports[-1].nodes == result.nodes
