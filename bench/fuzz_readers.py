@@ -1,85 +1,365 @@
-"""A longer fuzz run of every reader than the one in ``make test``.
+"""The long fuzz run of every reader (``make fuzz``): 100,000 mutated inputs per format.
 
-Mutates the same valid sample files (tests/samples_*.py) many more times and reports, per
-sample, how many mutants were read, how many were refused with a FormatError, and any other
-exception (which would be a bug: the script then exits 1).
+Every format that :func:`vizmo.formats.registry.read` reads, and the campus maps
+(``.osm``, ``.geojson``, through :func:`vizmo.navigator.importing.load_campus`), gets
+``--inputs`` mutants of its valid samples (tests/samples_*.py, mutated by
+tests/mutations.py). Each format's inputs are split into chunks, each run in a fresh worker
+process (``--workers`` at a time), so that a chunk's peak memory is its own.
 
-    .venv/bin/python bench/fuzz_readers.py [--examples N] [--seconds S]
+Guidance: one input in ``--trace-every`` is run under a line-arc tracer of vizmo's and
+trimesh's code; an input that reaches an arc not seen before joins the chunk's corpus, and
+later inputs are mutants (or splices) of the corpus, not only of the samples. Tracing every
+input would take two to three times the CPU.
+
+A failure (exit 1), with the input saved under ``--failures``:
+
+- any exception but a FormatError that names its file (a crash);
+- an input read in over 1 s (timed again twice, untraced; the quickest counts; tracemalloc
+  on, so the bound is a little stricter than it says), or still running after 10 s (a hang,
+  interrupted);
+- an input that allocated over 256 MiB at once (tracemalloc's peak: Python's and numpy's
+  memory, touched or not), or took the worker's peak resident memory (lxml's too) over
+  256 MiB above what it held after reading the valid samples: a lying header that allocated
+  for its claimed count. The workers' address space is also limited to 1 GiB above that, so
+  that such an allocation fails rather than filling the machine.
+
+    .venv/bin/python bench/fuzz_readers.py [--inputs N] [--workers W] [--formats .stl,.osm]
+        [--seconds S]   # start no chunk after S s: a shorter run, reported as incomplete
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import logging
+import math
+import multiprocessing
+import os
+import random
+import resource
+import signal
 import sys
 import tempfile
 import time
 import traceback
+import tracemalloc
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import CodeType, FrameType
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from hypothesis import HealthCheck, given, settings
+import trimesh
 
-from tests.mutations import mutated
-from tests.samples_cfg import write_samples as write_cfg_samples
-from tests.samples_env import write_samples as write_env_samples
-from tests.samples_vizmo import write_samples as write_vizmo_samples
-from tests.samples_xml import write_samples as write_xml_samples
+import vizmo
+from tests.mutations import Target, mutate, reader_targets
 from vizmo.errors import FormatError
-from vizmo.formats.registry import read
+
+SLOW = 1.0
+"""Seconds an input may take."""
+HANG = 10.0
+"""Seconds after which an input is interrupted."""
+MEMORY = 256 * 1024**2
+"""Bytes an input may allocate at once, or add to the peak resident memory."""
+ADDRESS_SPACE = 1024**3
+"""Bytes of address space a worker may add (a safety net: MemoryError instead of swapping)."""
+CORPUS = 1000
+"""Inputs a chunk keeps for the new arcs they reached."""
+SAVED = 20
+"""Failing inputs a chunk saves."""
+SCRATCH = "/dev/shm" if os.path.isdir("/dev/shm") else None
+"""Where the mutants are written: in memory, since rewriting a file on ext4 flushes it."""
+TRACED = tuple(str(Path(module.__file__ or "").parent) for module in (vizmo, trimesh))
+FIRST = (".osm", ".geojson", ".xml", ".urdf", ".robot", ".env")
+"""The slowest formats, started first so that the workers finish together."""
 
 
-def fuzz(sample: Path, examples: int, deadline: float) -> tuple[int, int, list[str]]:
-    """(read, refused, crashes) for ``examples`` mutants of one sample."""
-    target = sample.with_name("mutant-" + sample.name)
-    original = sample.read_bytes()
-    counts = {"read": 0, "refused": 0}
-    crashes: list[str] = []
+class Hang(BaseException):
+    """Raised by the alarm in an input still running after :data:`HANG` seconds (a
+    BaseException, so that no reader's ``except Exception`` takes it for a bad file)."""
 
-    @settings(
-        max_examples=examples,
-        deadline=None,
-        database=None,
-        suppress_health_check=list(HealthCheck),
-    )
-    @given(mutated(original))
-    def run(data: bytes) -> None:
-        if time.monotonic() > deadline:
-            return
-        target.write_bytes(data)
+
+@dataclass
+class Chunk:
+    """What one worker did with part of one format's inputs."""
+
+    format: str
+    inputs: int = 0
+    read: int = 0
+    refused: int = 0
+    failures: list[str] = field(default_factory=list)
+    slowest_ms: float = 0.0
+    peak_bytes: int = 0
+    """The most one input allocated at once (tracemalloc: Python's and numpy's memory)."""
+    rss_bytes: int = 0
+    """The worker's peak resident memory above its baseline (lxml's memory too)."""
+    corpus: int = 0
+    arcs: int = 0
+    seconds: float = 0.0
+    """CPU time."""
+
+
+class ArcTracer:
+    """The (code, line, next line) arcs run in the files under :data:`TRACED`."""
+
+    def __init__(self) -> None:
+        self.arcs: set[tuple[CodeType, int, int]] = set()
+        self._traced: dict[str, bool] = {}
+
+    def run(self, outcome: Callable[[], str]) -> tuple[str, int]:
+        """``outcome()`` traced, and how many arcs it reached that no earlier run had."""
+        before = len(self.arcs)
+        sys.settrace(self._call)
         try:
-            read(target)
-            counts["read"] += 1
-        except FormatError:
-            counts["refused"] += 1
-        except Exception:
-            crashes.append(traceback.format_exc(limit=3) + f"input: {data[:200]!r}")
+            result = outcome()
+        finally:
+            sys.settrace(None)
+        return result, len(self.arcs) - before
 
-    run()
-    return counts["read"], counts["refused"], crashes
+    def _call(self, frame: FrameType, event: str, arg: Any) -> Any:
+        code = frame.f_code
+        traced = self._traced.get(code.co_filename)
+        if traced is None:
+            traced = self._traced[code.co_filename] = code.co_filename.startswith(TRACED)
+        if not traced:
+            return None
+        arcs = self.arcs
+        last = -1
+
+        def line(frame: FrameType, event: str, arg: Any) -> Any:
+            nonlocal last
+            if event == "line":
+                arcs.add((code, last, frame.f_lineno))
+                last = frame.f_lineno
+            return line
+
+        return line
+
+
+def _peak_rss() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _address_space() -> int:
+    for row in Path("/proc/self/status").read_text().splitlines():
+        if row.startswith("VmSize:"):
+            return int(row.split()[1]) * 1024
+    raise RuntimeError("no VmSize in /proc/self/status")
+
+
+def _on_alarm(signum: int, frame: FrameType | None) -> None:
+    raise Hang
+
+
+def _outcome(read: Callable[[Path], object], path: Path) -> str:
+    """``read``, ``refused`` or what went wrong."""
+    signal.setitimer(signal.ITIMER_REAL, HANG)
+    try:
+        read(path)
+        return "read"
+    except FormatError as error:
+        if error.file is None or not str(error).startswith(error.file):
+            return f"a FormatError that does not name its file: {error!r}"
+        return "refused"
+    except Hang:
+        return f"still running after {HANG:.0f} s"
+    except Exception as error:
+        return "".join(traceback.format_exception(error, limit=-3)).strip()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+
+def _untraced_seconds(read: Callable[[Path], object], path: Path) -> float:
+    """The quicker of two more untraced runs' seconds."""
+    times = []
+    for _ in range(2):
+        start = time.perf_counter()
+        _outcome(read, path)
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def _splice(first: bytes, second: bytes, rng: random.Random) -> bytes:
+    return first[: rng.randint(0, len(first))] + second[rng.randint(0, len(second)) :]
+
+
+Task = tuple[str, int, int, int, Path, float]
+"""A chunk's format, input count, seed, tracing rate, failures folder and stop time."""
+
+
+def run_chunk(task: Task) -> Chunk:
+    """``count`` inputs of one format, in a fresh worker process; none after ``stop`` (a
+    :func:`time.time`)."""
+    name, count, seed, trace_every, failures, stop = task
+    if time.time() > stop:
+        return Chunk(name)
+    began = time.process_time()
+    logging.disable(logging.CRITICAL)  # trimesh logs the errors it meets, which are expected
+    warnings.simplefilter("ignore", RuntimeWarning)  # and numpy warns of hostile numbers
+    signal.signal(signal.SIGALRM, _on_alarm)
+    chunk = Chunk(name)
+    with tempfile.TemporaryDirectory(prefix="vizmo-fuzz-", dir=SCRATCH) as folder:
+        target: Target = next(t for t in reader_targets(Path(folder)) if t.format == name)
+        corpus = [(sample, sample.read_bytes()) for sample in target.samples]
+        seeds = len(corpus)
+        largest = max(4096, 4 * max(len(data) for _, data in corpus))
+        for sample in target.samples:
+            target.read(sample)
+        baseline = _peak_rss()
+        limit = (_address_space() + ADDRESS_SPACE, resource.getrlimit(resource.RLIMIT_AS)[1])
+        resource.setrlimit(resource.RLIMIT_AS, limit)
+        tracemalloc.start()
+        tracer = ArcTracer()
+        rng = random.Random(seed)
+        rss_failed = False
+        for number in range(count):
+            sample, data = rng.choice(corpus)
+            if len(corpus) > seeds and rng.random() < 0.1:
+                data = _splice(data, rng.choice(corpus)[1], rng)
+            data = mutate(data, rng)[:largest]
+            mutant = sample.with_name("mutant-" + sample.name)
+            mutant.write_bytes(data)
+            traced = number % trace_every == 0
+            tracemalloc.reset_peak()
+            held = tracemalloc.get_traced_memory()[0]
+            start = time.perf_counter()
+            if traced:
+                outcome, new = tracer.run(functools.partial(_outcome, target.read, mutant))
+                if new and len(corpus) < CORPUS:
+                    corpus.append((sample, data))
+            else:
+                outcome = _outcome(target.read, mutant)
+            seconds = time.perf_counter() - start
+            allocated = tracemalloc.get_traced_memory()[1] - held
+            if seconds > SLOW:  # traced, or a busy moment: timed again, untraced
+                seconds = _untraced_seconds(target.read, mutant)
+                if seconds > SLOW:
+                    outcome = f"took {seconds:.2f} s (over {SLOW:.0f} s)"
+            elif traced:
+                seconds = 0.0  # the tracer's time, not the reader's
+            chunk.slowest_ms = max(chunk.slowest_ms, seconds * 1000)
+            rss = _peak_rss() - baseline
+            chunk.peak_bytes = max(chunk.peak_bytes, allocated)
+            chunk.rss_bytes = max(chunk.rss_bytes, rss)
+            if allocated > MEMORY:
+                outcome = f"allocated {allocated / 1024**2:.0f} MiB at once; {outcome}"
+            if rss > MEMORY and not rss_failed:  # the peak stays: once per worker
+                rss_failed = True
+                outcome = (
+                    f"peak resident memory {rss / 1024**2:.0f} MiB over the baseline; {outcome}"
+                )
+            chunk.inputs += 1
+            if outcome == "read":
+                chunk.read += 1
+            elif outcome == "refused":
+                chunk.refused += 1
+            else:
+                saved = failures / f"{name[1:]}-{seed}-{number}-{sample.name}"
+                if len(chunk.failures) < SAVED:
+                    failures.mkdir(parents=True, exist_ok=True)
+                    saved.write_bytes(data)
+                chunk.failures.append(f"{saved} (a mutant of {sample.name}): {outcome}")
+        chunk.corpus = len(corpus) - seeds
+        chunk.arcs = len(tracer.arcs)
+    chunk.seconds = time.process_time() - began
+    return chunk
+
+
+def _merge(chunks: list[Chunk]) -> Chunk:
+    total = Chunk(chunks[0].format)
+    for chunk in chunks:
+        total.inputs += chunk.inputs
+        total.read += chunk.read
+        total.refused += chunk.refused
+        total.failures += chunk.failures
+        total.slowest_ms = max(total.slowest_ms, chunk.slowest_ms)
+        total.peak_bytes = max(total.peak_bytes, chunk.peak_bytes)
+        total.rss_bytes = max(total.rss_bytes, chunk.rss_bytes)
+        total.corpus += chunk.corpus
+        total.arcs = max(total.arcs, chunk.arcs)
+        total.seconds += chunk.seconds
+    return total
+
+
+def _table(totals: list[Chunk]) -> list[str]:
+    rows = [
+        "| format | inputs | read | refused | failures | slowest (ms) | peak allocated (MiB) "
+        "| peak RSS (MiB) | corpus | arcs | CPU (s) |",
+        "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
+    ]
+    for t in totals:
+        rows.append(
+            f"| {t.format} | {t.inputs:,} | {t.read:,} | {t.refused:,} | {len(t.failures)} "
+            f"| {t.slowest_ms:.0f} | {t.peak_bytes / 1024**2:.1f} | {t.rss_bytes / 1024**2:.1f} "
+            f"| {t.corpus} | {t.arcs} "
+            f"| {t.seconds:.0f} |"
+        )
+    return rows
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--examples", type=int, default=20_000, help="mutants per sample")
-    parser.add_argument("--seconds", type=float, default=600, help="time limit for the whole run")
+    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
+    parser.add_argument("--inputs", type=int, default=100_000, help="inputs per format")
+    parser.add_argument("--chunk", type=int, default=20_000, help="inputs per worker process")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--trace-every", type=int, default=8, help="trace one input in N")
+    parser.add_argument("--formats", default="", help="comma-separated, e.g. .stl,.osm")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seconds", type=float, default=math.inf, help="start no chunk after this (incomplete)"
+    )
+    parser.add_argument(
+        "--failures",
+        type=Path,
+        default=Path(tempfile.gettempdir()) / "vizmo-fuzz-failures",
+        help="where failing inputs are saved",
+    )
     args = parser.parse_args()
-    deadline = time.monotonic() + args.seconds
-    failed = False
     with tempfile.TemporaryDirectory() as folder:
-        samples = [
-            *write_env_samples(Path(folder) / "env"),
-            *write_cfg_samples(Path(folder) / "cfg"),
-            *write_xml_samples(Path(folder) / "xml"),
-            *write_vizmo_samples(Path(folder) / "vizmo"),
-        ]
-        for sample in samples:
-            ok, refused, crashes = fuzz(sample, args.examples, deadline)
-            print(f"{sample.name:28s} read {ok:6d}  refused {refused:6d}  crashes {len(crashes)}")
-            for crash in crashes[:3]:
-                print(crash)
-            failed |= bool(crashes)
-    return 1 if failed else 0
+        known = [target.format for target in reader_targets(Path(folder))]
+    chosen = [f for f in known if f in args.formats.split(",")] if args.formats else known
+    chosen.sort(key=lambda name: FIRST.index(name) if name in FIRST else len(FIRST))
+    stop = time.time() + args.seconds
+    tasks: list[Task] = []
+    for start in range(0, args.inputs, args.chunk):  # a round of every format, then the next
+        count = min(args.chunk, args.inputs - start)
+        for name in chosen:
+            seed = args.seed + len(tasks)
+            tasks.append((name, count, seed, args.trace_every, args.failures, stop))
+    print(
+        f"{args.inputs:,} inputs per format, {len(chosen)} formats, {len(tasks)} chunks "
+        f"on {args.workers} workers",
+        flush=True,
+    )
+    began = time.perf_counter()
+    done: dict[str, list[Chunk]] = {name: [] for name in chosen}
+    context = multiprocessing.get_context("fork")
+    with context.Pool(args.workers, maxtasksperchild=1) as pool:
+        for chunk in pool.imap_unordered(run_chunk, tasks):
+            done[chunk.format].append(chunk)
+            print(
+                f"{chunk.format:9s} {chunk.inputs:7,d} inputs, {chunk.seconds:4.0f} s of CPU, "
+                f"{len(chunk.failures)} failures, slowest {chunk.slowest_ms:.0f} ms, "
+                f"allocated {chunk.peak_bytes / 1024**2:.1f} MiB, "
+                f"RSS +{chunk.rss_bytes / 1024**2:.1f} MiB ({time.perf_counter() - began:.0f} s)",
+                flush=True,
+            )
+    totals = [_merge(done[name]) for name in chosen]
+    print("\n".join(_table(totals)))
+    print(
+        f"{sum(t.inputs for t in totals):,} inputs in {time.perf_counter() - began:.0f} s "
+        f"wall on {args.workers} workers (os.cpu_count() = {os.cpu_count()})"
+    )
+    failed = [failure for total in totals for failure in total.failures]
+    for failure in failed[:40]:
+        print(failure)
+    short = [total.format for total in totals if total.inputs < args.inputs]
+    if short:
+        print(f"incomplete: the time limit came before {args.inputs:,} inputs of {short}")
+    return 1 if failed or short else 0
 
 
 if __name__ == "__main__":

@@ -324,6 +324,61 @@ BOX = Mesh(
 )
 """A closed 1 x 0.5 x 2 box, for the mesh formats written through trimesh."""
 
+TETRAHEDRON_STL = """\
+solid tetrahedron
+facet normal 0 0 -1
+  outer loop
+    vertex 0 0 0
+    vertex 0 1 0
+    vertex 1 0 0
+  endloop
+endfacet
+facet normal 0 -1 0
+  outer loop
+    vertex 0 0 0
+    vertex 1 0 0
+    vertex 0 0 1
+  endloop
+endfacet
+facet normal -1 0 0
+  outer loop
+    vertex 0 0 0
+    vertex 0 0 1
+    vertex 0 1 0
+  endloop
+endfacet
+facet normal 0.577 0.577 0.577
+  outer loop
+    vertex 1 0 0
+    vertex 0 1 0
+    vertex 0 0 1
+  endloop
+endfacet
+endsolid tetrahedron
+"""
+"""A unit corner tetrahedron in ASCII STL (:func:`save_mesh` writes binary STL)."""
+
+TETRAHEDRON_PLY = """\
+ply
+format ascii 1.0
+element vertex 4
+property float x
+property float y
+property float z
+element face 4
+property list uchar int vertex_indices
+end_header
+0 0 0
+1 0 0
+0 1 0
+0 0 1
+3 0 2 1
+3 0 1 3
+3 0 3 2
+3 1 2 3
+"""
+"""The same tetrahedron in ASCII PLY (:func:`save_mesh` writes binary PLY)."""
+
 TRIMESH_FORMATS = (".stl", ".ply", ".off", ".glb", ".gltf")
 
 
@@ -336,6 +391,8 @@ def write_samples(folder: Path) -> list[Path]:
         "link.obj": LINK_OBJ,
         "zup.dae": ZUP_DAE,
         "two_link.urdf": TWO_LINK_URDF,
+        "tetrahedron.stl": TETRAHEDRON_STL,
+        "tetrahedron.ply": TETRAHEDRON_PLY,
     }
     paths = write_texts(folder, texts)
     for suffix in TRIMESH_FORMATS:

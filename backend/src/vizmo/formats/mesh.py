@@ -8,7 +8,9 @@ line up with the problem's poses. trimesh is imported only when a non-BYU file n
 
 from __future__ import annotations
 
+import math
 import os
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +18,7 @@ import numpy as np
 from vizmo.errors import FormatError
 from vizmo.formats import byu
 from vizmo.formats.textio import write_bytes_atomic
-from vizmo.model.arrays import FloatArray
+from vizmo.model.arrays import FloatArray, IntArray
 from vizmo.model.geometry import Mesh
 
 MESH_EXTENSIONS = frozenset({".g", ".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".dae"})
@@ -51,11 +53,19 @@ def load_mesh(path: str | os.PathLike[str]) -> Mesh:
         )
     if not os.path.isfile(name):
         raise FormatError("no such file" if not os.path.exists(name) else "not a file", file=name)
+    if suffix == ".glb":
+        _check_glb_chunks(name)
     try:
         import trimesh
 
         with np.errstate(all="ignore"):  # huge coordinates are checked below, not warned about
-            mesh = trimesh.load_scene(name, file_type=suffix[1:]).to_mesh()
+            # Unprocessed first: processing drops the triangles of a NaN vertex unsaid.
+            scene = trimesh.load_scene(name, file_type=suffix[1:], process=False)
+            for part in scene.geometry.values():
+                if isinstance(part, trimesh.Trimesh):
+                    _check(name, part.vertices, part.faces)
+                    part.process()  # what loading does by default: merge equal vertices
+            mesh = scene.to_mesh()
         vertices = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
         faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
         if suffix == ".dae":
@@ -66,11 +76,61 @@ def load_mesh(path: str | os.PathLike[str]) -> Mesh:
         raise FormatError(f"cannot read {suffix[1:].upper()} mesh: {error}", file=name) from None
     if len(faces) == 0:
         raise FormatError("no triangles in the file", file=name)
-    if not np.isfinite(vertices).all():
-        raise FormatError("vertex coordinate is not a finite number", file=name)
-    if faces.min() < 0 or faces.max() >= len(vertices):
-        raise FormatError("triangle names a vertex that does not exist", file=name)
+    _check(name, vertices, faces)
     return Mesh(vertices=vertices, faces=faces)
+
+
+def _check(name: str, vertices: FloatArray, faces: IntArray) -> None:
+    """Refuse a non-finite coordinate (at its line, in a text file) and a triangle naming a
+    vertex that does not exist."""
+    if not np.isfinite(vertices).all():
+        line, found = _first_non_finite(name)
+        raise FormatError(
+            "vertex coordinate is not a finite number",
+            file=name,
+            line=line,
+            expected=None if found is None else "a finite number",
+            found=found,
+        )
+    if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise FormatError("triangle names a vertex that does not exist", file=name)
+
+
+def _first_non_finite(name: str) -> tuple[int | None, str | None]:
+    """The line and word of a text file's first number that is not finite (nan, inf,
+    1e999); (None, None) in a binary file, which has no lines."""
+    with open(name, "rb") as file:
+        data = file.read()
+    if b"\0" in data:
+        return None, None
+    for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), start=1):
+        for word in line.split():
+            try:
+                value = float(word)
+            except ValueError:
+                continue
+            if not math.isfinite(value):
+                return number, word
+    return None, None
+
+
+def _check_glb_chunks(path: str) -> None:
+    """Refuse a GLB chunk longer than the rest of the file: trimesh reads each chunk with
+    ``read(length)``, which allocates the length the chunk's header claims."""
+    size = os.path.getsize(path)
+    at = 12  # magic, version, total length; then chunks of length, type, data
+    with open(path, "rb") as handle:
+        while at + 8 <= size:
+            handle.seek(at)
+            (length,) = struct.unpack("<I", handle.read(4))
+            if length > size - at - 8:
+                raise FormatError(
+                    "a GLB chunk is longer than the rest of the file",
+                    file=path,
+                    expected=f"at most {size - at - 8} bytes",
+                    found=str(length),
+                )
+            at += 8 + length
 
 
 def _assimp_frame(path: str, vertices: FloatArray) -> FloatArray:

@@ -89,6 +89,9 @@ _BY_EXTENSION = {
     ".graph": FileKind.SKELETON,
 }
 
+EXTENSIONS = frozenset({*_BY_EXTENSION, *mesh.MESH_EXTENSIONS})
+"""Every file name ending (lower case) that :func:`read` reads."""
+
 
 def extension(name: str | os.PathLike[str]) -> str:
     return FilePath(name).suffix.lower()
@@ -101,9 +104,11 @@ def kind_of(name: str | os.PathLike[str]) -> FileKind:
         return FileKind.GEOMETRY
     if ext in _BY_EXTENSION:
         return _BY_EXTENSION[ext]
-    known = sorted({*_BY_EXTENSION, *mesh.MESH_EXTENSIONS})
     raise FormatError(
-        "unknown file type", file=os.fspath(name), expected=" ".join(known), found=ext or "none"
+        "unknown file type",
+        file=os.fspath(name),
+        expected=" ".join(sorted(EXTENSIONS)),
+        found=ext or "none",
     )
 
 

@@ -123,9 +123,15 @@ def parse_map(data: bytes, file: str) -> MapData:
 
 
 def _read_bytes(file: str) -> bytes:
-    """The file's bytes, refused beyond :data:`MAX_BYTES` (no more than that is read)."""
+    """The file's bytes, refused beyond :data:`MAX_BYTES` (no more than that is read). Read a
+    MiB at a time: ``read(n)`` takes n bytes of memory before it reads."""
+    pieces = []
+    left = MAX_BYTES + 1
     with reading(file), open(file, "rb") as handle:
-        return handle.read(MAX_BYTES + 1)
+        while left and (piece := handle.read(min(left, 1024**2))):
+            pieces.append(piece)
+            left -= len(piece)
+    return b"".join(pieces)
 
 
 @dataclass(frozen=True)
