@@ -164,8 +164,9 @@ def test_saving_writes_a_new_revision_that_reads_back_with_the_edit(
     assert roadmap_format.loads(text).node_count == 3
     state = _scene(client, workspace)["states"]
     assert {"path": "narrow.map", "revision": 2, "edits": 0, "stale": False} in state
-    again = client.post(f"{API}/workspaces/{workspace}/edits/save", json=body)
-    assert error_of(again, 409)["error"] == "conflict"
+    again = error_of(client.post(f"{API}/workspaces/{workspace}/edits/save", json=body), 409)
+    assert again["error"] == "conflict"
+    assert again["detail"] == {"path": "narrow.map", "current_revision": 2}, "the one to name"
 
 
 def test_a_stale_draft_gets_409_and_is_saved_under_another_name(

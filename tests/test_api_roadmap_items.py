@@ -116,7 +116,16 @@ def test_the_index_is_built_once_per_roadmap(
     assert len(built) == 1
     client.put(f"{base}/files/notes.txt", content=b"a change", headers={"If-None-Match": "*"})
     client.get(f"{base}/scene/roadmap-node", params={**OPENED, "row": 0})
-    assert len(built) == 2, "a new revision of the workspace, a new index"
+    assert len(built) == 1, "another file changed: the same index"
+    roadmap = client.get(f"{base}/files/{OPENED['map']}")
+    saved = client.put(
+        f"{base}/files/{OPENED['map']}",
+        content=roadmap.content + b"\n",
+        headers={"If-Match": roadmap.headers["etag"]},
+    )
+    assert saved.status_code == 200, saved.text
+    client.get(f"{base}/scene/roadmap-node", params={**OPENED, "row": 0})
+    assert len(built) == 2, "a new revision of the roadmap, a new index"
 
 
 def test_edge_frames_are_the_poses_of_the_interpolated_motion(

@@ -102,7 +102,9 @@ def test_buffers_decode_to_the_domain_buffers(
     assert decode_path_frames(frames).shape == (2, 3, 7)
 
 
-def test_buffers_revalidate_with_their_etag(started: tuple[Api, TestClient, str]) -> None:
+def test_buffers_revalidate_with_their_etag_when_a_file_of_the_scene_changes(
+    started: tuple[Api, TestClient, str],
+) -> None:
     _api, client, workspace = started
     url = client.get(f"{API}/workspaces/{workspace}/scene", params=OPENED).json()["buffers"][
         "roadmap"
@@ -110,14 +112,21 @@ def test_buffers_revalidate_with_their_etag(started: tuple[Api, TestClient, str]
     first = client.get(url)
     etag = first.headers["etag"]
     assert client.get(url, headers={"If-None-Match": etag}).status_code == 304
-    stale = client.put(
-        f"{API}/workspaces/{workspace}/files/notes.txt",
-        content=b"any change to the workspace",
-        headers={"If-None-Match": "*"},
+    files = f"{API}/workspaces/{workspace}/files"
+    other = client.put(
+        f"{files}/notes.txt", content=b"not a file of the scene", headers={"If-None-Match": "*"}
     )
-    assert stale.status_code == 201
+    assert other.status_code == 201
+    assert client.get(url, headers={"If-None-Match": etag}).status_code == 304
+    mesh = client.get(f"{files}/plate.g")
+    revision = mesh.headers["etag"]
+    changed = client.put(
+        f"{files}/plate.g", content=mesh.content + b"\n", headers={"If-Match": revision}
+    )
+    assert changed.status_code == 200, changed.text
     again = client.get(url, headers={"If-None-Match": etag})
     assert again.status_code == 200 and again.content == first.content
+    assert again.headers["etag"] != etag, "a mesh of the environment changed"
 
 
 def test_the_saved_scene_opens_by_default(started: tuple[Api, TestClient, str]) -> None:

@@ -1,5 +1,6 @@
 """Checkouts of a workspace's files (the folders readers read from): a checkout a request
-has just taken outlives the saves after it, and goes once unused for a while."""
+has just taken outlives the saves after it, and goes once unused for a while; what was read
+from one is kept for the next while its files keep their revisions."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from fastapi.testclient import TestClient
 
 from tests import api_support
 from tests.api_support import Api, upload
-from vizmo.api.workspace_files import CHECKOUT_GRACE, KEPT_CHECKOUTS, checkout
+from vizmo.api.workspace_files import CHECKOUT_GRACE, KEPT_CHECKOUTS, checkout, environment
 
 started = api_support.scene_workspace
 fast_passwords = api_support.fast_passwords
@@ -39,3 +40,24 @@ def test_a_taken_checkout_outlives_the_saves_after_it(
     newest = checkout(services, workspace)
     assert not taken.folder.exists() and newest.local("notes99.txt").is_file()
     assert len(list(taken.folder.parent.iterdir())) >= KEPT_CHECKOUTS
+
+
+def test_an_environment_is_read_again_only_when_one_of_its_files_changes(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    app, client, workspace = started
+    services = app.app.state.services
+    first = environment(services, checkout(services, workspace), "narrow.env")
+    assert set(first.sources) == {"narrow.env", "plate.g", "robot.g"}
+    world = first.world
+    _save(client, workspace, 1)
+    later = checkout(services, workspace)
+    kept = environment(services, later, "narrow.env")
+    assert kept.world is world, "another file changed: the same parse and collision world"
+    assert kept.environment.folder is not None
+    assert os.path.commonpath([kept.environment.folder, later.folder]) == str(later.folder)
+    assert kept.environment == first.environment
+    changed = upload(client, workspace, {"plate.g": later.local("plate.g").read_bytes() + b"\n"})
+    assert changed.status_code == 201, changed.text
+    again = environment(services, checkout(services, workspace), "narrow.env")
+    assert again.world is not world and again.sources["plate.g"] != first.sources["plate.g"]

@@ -3494,7 +3494,7 @@ export interface components {
             states: components["schemas"]["FileState"][];
             /**
              * Version
-             * @description changes whenever a file of the workspace changes
+             * @description changes whenever a file of the scene changes
              */
             version: string;
         };

@@ -232,10 +232,17 @@ def queries(
     return _drafted(services, found, env, path, kind=QuerySet, read=loaded.queries)
 
 
-def version(services: Services, found: loaded.Checkout, paths: list[str | None]) -> str:
-    """The checkout's fingerprint, followed by the draft version of each of ``paths`` that
-    has a draft: what a cached value made from these files depends on."""
-    parts = [found.fingerprint]
+def version(
+    services: Services,
+    found: loaded.Checkout,
+    env: loaded.LoadedEnvironment,
+    paths: list[str | None],
+) -> str:
+    """A fingerprint of the revisions of the environment's files and of ``paths``, followed
+    by the draft version of each of ``paths`` that has a draft: what a cached value made
+    from these files depends on."""
+    named = [workspace_path(path) for path in paths if path is not None]
+    parts = [found.version([*env.sources, *named])]
     for path in paths:
         held = None if path is None else draft(services, found.workspace_id, path)
         if held is not None:
@@ -563,7 +570,10 @@ def save(
         base = held.revision if held is not None else _head_revision(services, workspace_id, name)
         if base != body.revision:
             raise ApiError(
-                409, "conflict", f"{name}: the edits are of revision {base}, not {body.revision}"
+                409,
+                "conflict",
+                f"{name}: the edits are of revision {base}, not {body.revision}",
+                detail={"path": name, "current_revision": base},  # as the store's 409 says
             )
         env = None if body.env is None else environment(services, found, body.env)
         value = (held or _start(services, found, name, body.env or name)).value

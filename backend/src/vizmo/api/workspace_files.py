@@ -1,22 +1,24 @@
 """Workspace files as domain objects: the readers work on files in a folder (an environment
 names its meshes relative to itself), so a workspace's newest revisions are checked out into
 a folder of hard links to their blobs, named by a fingerprint of the whole set. Parsed
-environments (with their collision worlds), roadmaps, paths and queries are cached per
-fingerprint, so the compute routes cost a parse once and then only the computation."""
+environments (with their collision worlds), roadmaps, paths and queries are cached by the
+revisions of the files they were read from, so the compute routes cost a parse once and
+then only the computation, and a save of one file keeps what other files made."""
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
+import posixpath
 import shutil
 import tempfile
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -24,7 +26,7 @@ from vizmo.collision import CollisionWorld
 from vizmo.errors import FormatError
 from vizmo.formats import env as env_format
 from vizmo.formats import query as query_format
-from vizmo.formats.registry import read_environment, read_path, read_roadmap
+from vizmo.formats.registry import extension, read_environment, read_path, read_roadmap
 from vizmo.model import Environment, QuerySet, Roadmap
 from vizmo.model import Path as RobotPath
 from vizmo.store import files
@@ -42,6 +44,9 @@ CHECKOUT_GRACE = 120.0
 """Seconds a checkout is kept after its last use: a request that took one reads its files
 for a while after (under many saves, a checkout went before the request that took it had
 read its files: a 500, or a 422 blaming a file that is there)."""
+OWN_FOLDER_KINDS = (".xml", ".robot")
+"""Environment files whose readers may read any file of their folder (XML problems name
+robot files, robot files name meshes by package paths)."""
 
 
 @dataclass(frozen=True)
@@ -61,17 +66,61 @@ class Checkout:
     def relative(self, text: str) -> str:
         return text.replace(str(self.folder) + os.sep, "")
 
+    def version(self, paths: Iterable[str]) -> str:
+        """A fingerprint of the revisions of some files (of their absence, for those not
+        here): what a value made from them depends on."""
+        return _fingerprint({path: self.heads.get(path, "") for path in paths})
+
+
+@dataclass
+class _World:
+    """The collision world of an environment, shared by the copies that differ only in the
+    checkout folder their files are in."""
+
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    """fcl objects are not thread-safe: one computation at a time per world."""
+    built: CollisionWorld | None = None
+
 
 @dataclass
 class LoadedEnvironment:
     path: str
     environment: Environment
-    lock: threading.Lock = field(default_factory=threading.Lock)
-    """fcl objects are not thread-safe: one computation at a time per world."""
+    sources: dict[str, str] = field(default_factory=dict)
+    """Workspace path -> blob of each file it was read from: itself and its meshes."""
+    root: Path | None = None
+    """The checkout folder those files are in (``environment.folder`` is inside it)."""
+    shared: _World = field(default_factory=_World)
 
-    @cached_property
+    @property
+    def lock(self) -> threading.Lock:
+        return self.shared.lock
+
+    @property
     def world(self) -> CollisionWorld:
-        return CollisionWorld(self.environment)
+        if self.shared.built is None:
+            self.shared.built = CollisionWorld(self.environment)
+        return self.shared.built
+
+    @property
+    def version(self) -> str:
+        """A fingerprint of its files' revisions."""
+        return _fingerprint(self.sources)
+
+    def fresh_in(self, found: Checkout) -> bool:
+        """Whether the checkout has the revisions of every file it was read from."""
+        return all(found.heads.get(path) == blob for path, blob in self.sources.items())
+
+    def moved_to(self, found: Checkout) -> LoadedEnvironment:
+        """The same environment, its folder in another checkout of the same files (the one
+        it was read from goes in time)."""
+        if self.root is None or self.root == found.folder:
+            return self
+        folder = self.environment.folder
+        if folder is not None:
+            folder = os.path.join(found.folder, os.path.relpath(folder, self.root))
+        moved = self.environment.model_copy(update={"folder": folder})
+        return dataclasses.replace(self, environment=moved, root=found.folder)
 
 
 class _Lru:
@@ -80,18 +129,25 @@ class _Lru:
         self.items: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
         self.lock = threading.Lock()
 
-    def get(self, key: tuple[Any, ...], build: Callable[[], T]) -> T:
+    def peek(self, key: tuple[Any, ...]) -> Any:
+        """The value kept under ``key`` (None if none), now the most recently used."""
         with self.lock:
-            if key in self.items:
-                self.items.move_to_end(key)
-                found: T = self.items[key]
-                return found
-        value = build()
+            if key not in self.items:
+                return None
+            self.items.move_to_end(key)
+            return self.items[key]
+
+    def put(self, key: tuple[Any, ...], value: T) -> T:
         with self.lock:
             self.items[key] = value
+            self.items.move_to_end(key)
             while len(self.items) > self.size:
                 self.items.popitem(last=False)
         return value
+
+    def get(self, key: tuple[Any, ...], build: Callable[[], T]) -> T:
+        found: T | None = self.peek(key)
+        return self.put(key, build()) if found is None else found
 
 
 def _cache(services: Services) -> _Lru:
@@ -183,24 +239,51 @@ def contained_geometry(environment: Environment, root: Path) -> None:
     env_format.load_geometry(environment)
 
 
+def source_files(found: Checkout, path: str, environment: Environment) -> list[str]:
+    """The workspace files an environment read from the checkout has read: itself, its
+    meshes (as its reader resolves them: relative to its folder), and for the kinds that
+    may read any file of their folder, their folder's files."""
+    folder = Path(environment.folder or found.local(path).parent)
+    names: dict[str, None] = {path: None}
+    for mesh in env_format.mesh_names(environment):
+        target = os.path.relpath(os.path.normpath(folder / mesh), found.folder)
+        names[target.replace(os.sep, "/")] = None
+    if extension(path) in OWN_FOLDER_KINDS:
+        prefix = posixpath.dirname(path)
+        names.update(
+            dict.fromkeys(p for p in found.heads if not prefix or p.startswith(prefix + "/"))
+        )
+    return [name for name in names if name in found.heads]
+
+
 def environment(services: Services, found: Checkout, path: str) -> LoadedEnvironment:
+    """The environment file, parsed once for as long as its files keep their revisions."""
     name = workspace_path(path)
+    key = ("env", found.workspace_id, name)
+    cache = _cache(services)
+    held: LoadedEnvironment | None = cache.peek(key)
+    if held is not None and held.fresh_in(found):
+        return held if held.root == found.folder else cache.put(key, held.moved_to(found))
 
     def read(local: Path) -> Environment:
         environment = read_environment(local, load_geometry=False)
         contained_geometry(environment, found.folder)
         return environment
 
-    return _cache(services).get(
-        ("env", found.workspace_id, found.fingerprint, name),
-        lambda: LoadedEnvironment(name, _read(found, name, read)),
-    )
+    environment = _read(found, name, read)
+    sources = {p: found.heads[p] for p in source_files(found, name, environment)}
+    return cache.put(key, LoadedEnvironment(name, environment, sources, found.folder))
+
+
+def _file_key(kind: str, found: Checkout, env: LoadedEnvironment, name: str) -> tuple[Any, ...]:
+    """The cache key of a file read with an environment: both files' revisions."""
+    return (kind, found.workspace_id, env.path, env.version, name, found.heads.get(name))
 
 
 def roadmap(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> Roadmap:
     name = workspace_path(path)
     return _cache(services).get(
-        ("map", found.workspace_id, found.fingerprint, env.path, name),
+        _file_key("map", found, env, name),
         lambda: _read(found, name, lambda p: read_roadmap(p, environment=env.environment)),
     )
 
@@ -208,7 +291,7 @@ def roadmap(services: Services, found: Checkout, env: LoadedEnvironment, path: s
 def robot_path(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> RobotPath:
     name = workspace_path(path)
     return _cache(services).get(
-        ("path", found.workspace_id, found.fingerprint, env.path, name),
+        _file_key("path", found, env, name),
         lambda: _read(found, name, lambda p: read_path(p, environment=env.environment)),
     )
 
@@ -216,7 +299,7 @@ def robot_path(services: Services, found: Checkout, env: LoadedEnvironment, path
 def queries(services: Services, found: Checkout, env: LoadedEnvironment, path: str) -> QuerySet:
     name = workspace_path(path)
     return _cache(services).get(
-        ("query", found.workspace_id, found.fingerprint, env.path, name),
+        _file_key("query", found, env, name),
         lambda: _read(found, name, lambda p: query_format.read(p, environment=env.environment)),
     )
 

@@ -106,7 +106,7 @@ class SceneBuffers(BaseModel):
 class SceneResponse(BaseModel):
     files: SceneFiles
     states: list[drafts.FileState] = Field(description="each file shown: revision, unsaved edits")
-    version: str = Field(description="changes whenever a file of the workspace changes")
+    version: str = Field(description="changes whenever a file of the scene changes")
     document: SceneDocument
     buffers: SceneBuffers
 
@@ -118,9 +118,9 @@ class _Scene:
         self.services, self.found, self.files = services, found, files
         self.env = drafts.environment(services, found, files.env)
         self.version = drafts.version(
-            services, found, [files.env, files.map, files.path, files.query]
+            services, found, self.env, [files.env, files.map, files.path, files.query]
         )
-        """The checkout with the drafts of these files: what their buffers are made from."""
+        """The revisions and drafts of these files: what their buffers are made from."""
 
     def roadmap(self) -> Roadmap | None:
         name = self.files.map
@@ -138,14 +138,16 @@ class _Scene:
 
     def cached(self, kind: str, build: Callable[[], T]) -> T:
         """What ``build`` makes of these files (a buffer's bytes, say), made once per
-        revision of the workspace."""
+        revision of them."""
         key = ("scene", kind, self.version, *self.files.model_dump().values())
         return loaded.cached(self.services, key, build)
 
     def roadmap_index(self, roadmap: Roadmap) -> RoadmapIndex:
-        """The index of the roadmap, made once per revision and shared by the scenes that
-        show the same map."""
-        key = ("roadmap-index", self.version, self.env.path, self.files.map)
+        """The index of the roadmap, made once per revision of it and its environment and
+        shared by the scenes that show the same map."""
+        files = [self.files.env, self.files.map]
+        version = drafts.version(self.services, self.found, self.env, files)
+        key = ("roadmap-index", version, self.env.path, self.files.map)
         return loaded.cached(self.services, key, lambda: RoadmapIndex.of(roadmap))
 
 
