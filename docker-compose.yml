@@ -42,6 +42,9 @@ services:
 
   redis:
     image: redis:7
+    # Every write logged: the jobs waiting in the queue survive a Redis restart (with
+    # snapshots only, those since the last would fail as lost by the queue).
+    command: ["redis-server", "--appendonly", "yes"]
     volumes:
       - redisdata:/data
     healthcheck:

@@ -86,12 +86,16 @@ demos (about 10 s on an idle machine)."""
 
 
 @contextmanager
-def vizmo_serve(folder: Path, admin_password: str) -> Iterator[Served]:
+def vizmo_serve(
+    folder: Path, admin_password: str, settings: Mapping[str, str] | None = None
+) -> Iterator[Served]:
     """``vizmo serve`` on a free port with its data and log in ``folder``, none of the
-    caller's ``VIZMO_`` settings, and ``admin_password``; ready (healthy) inside, stopped by
-    SIGTERM after (killed, and an AssertionError, if it ignores it)."""
+    caller's ``VIZMO_`` settings but ``settings`` (e.g. ``VIZMO_DATABASE_URL``), and
+    ``admin_password``; ready (healthy) inside, stopped by SIGTERM after (killed, and an
+    AssertionError, if it ignores it)."""
     port = free_port()
     env = {key: value for key, value in os.environ.items() if not key.startswith("VIZMO_")}
+    env.update(settings or {})
     env["VIZMO_ADMIN_PASSWORD"] = admin_password
     log = folder / "serve.log"
     command = [sys.executable, "-m", "vizmo.cli", "serve", "--port", str(port)]
@@ -515,3 +519,57 @@ class RedisServer(ServerProcess):
     def flush(self, db: int = 0) -> None:
         with self.client(db) as connection:
             connection.flushdb()
+
+
+@contextmanager
+def stopped(server: ServerProcess, *, kill: bool = False) -> Iterator[None]:
+    """The server's process ended (``stop_signal``, or SIGKILL with ``kill``) inside, and
+    started again after on the same port and work dir, with what it had kept on disk: a
+    server that goes away and comes back, as in a restart or a crash."""
+    process = server.process
+    if process is None:
+        raise ServerError(f"{server.name} is not running")
+    server.log("stopped by the test" + (" (SIGKILL)" if kill else ""))
+    if kill:
+        process.kill()
+    else:
+        process.send_signal(server.stop_signal)
+    process.wait(server.stop_timeout)
+    try:
+        yield
+    finally:
+        server.log(f"starting again on port {server.port}")
+        server.process = server.spawn(server.command())
+        wait_until(
+            server._ready_or_died,
+            timeout=server.startup_timeout,
+            describe=lambda: f"{server.name} to come back; its log:\n{tail(server.log_path)}",
+        )
+
+
+def processes(naming: bytes, *, parent: int | None = None) -> list[int]:
+    """The ids of the live processes whose command line holds ``naming`` (and, given
+    ``parent``, that are its children): to find, and kill by id, a process a test did not
+    start itself (a job's process, a renderer's Chromium)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            status = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            command = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if status[0] == "Z" or naming not in command:
+            continue
+        if parent is None or int(status[1]) == parent:
+            found.append(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    """Whether a process runs (a zombie, dead but not yet reaped, does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False

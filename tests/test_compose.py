@@ -109,6 +109,7 @@ def test_named_volumes_are_declared_and_used() -> None:
     services = _services()
     assert "pgdata:/var/lib/postgresql/data" in services["postgres"]["volumes"]
     assert "redisdata:/data" in services["redis"]["volumes"]
+    assert services["redis"]["command"] == ["redis-server", "--appendonly", "yes"]
     for name in APP_SERVICES:
         assert "appdata:/data" in services[name]["volumes"]
 

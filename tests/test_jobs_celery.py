@@ -19,7 +19,7 @@ import pytest
 
 from tests import api_support
 from tests.api_support import API, Api, connect, files_of, make_app, receive_until
-from tests.servers import RedisServer, ServerProcess, wait_until
+from tests.servers import RedisServer, ServerProcess, alive, processes, wait_until
 from tests.test_api_jobs import MAZE, NARROW, job_event, start, team, wait_finished
 from vizmo.jobs.celery_app import create_celery
 
@@ -65,19 +65,7 @@ class CeleryWorker(ServerProcess):
 
     def job_processes(self) -> list[int]:
         """The job processes the worker runs now (its children started by ``spawn``)."""
-        found = []
-        for entry in Path("/proc").iterdir():
-            if not entry.name.isdigit():
-                continue
-            try:
-                stat = (entry / "stat").read_text()
-                command = (entry / "cmdline").read_bytes()
-            except OSError:
-                continue
-            parent = int(stat.rsplit(")", 1)[1].split()[1])
-            if parent == self.pid and b"spawn_main" in command:
-                found.append(int(entry.name))
-        return found
+        return processes(b"spawn_main", parent=self.pid)
 
 
 @pytest.fixture(scope="module")
@@ -96,24 +84,22 @@ def celery_api(tmp_path: Path, worker: CeleryWorker, fast_passwords: None) -> It
         yield started
 
 
-def wait_running(worker: CeleryWorker, client: Any, workspace: str, job: str) -> int:
-    """The job's process, once the job reports nodes."""
+def wait_planning(client: Any, workspace: str, job: str) -> None:
+    """Wait until the job runs and reports nodes (through ``client``, of any server)."""
 
     def planning() -> bool:
         found = client.get(f"{API}/workspaces/{workspace}/jobs/{job}").json()
         return bool(found["state"] == "running" and (found["progress"] or {}).get("nodes", 0))
 
     wait_until(planning, timeout=30, describe=f"job {job} to plan")
-    processes = worker.job_processes()
-    assert len(processes) == 1, processes
-    return processes[0]
 
 
-def alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
+def wait_running(worker: CeleryWorker, client: Any, workspace: str, job: str) -> int:
+    """The job's process, once the job reports nodes (the worker's only job)."""
+    wait_planning(client, workspace, job)
+    found = worker.job_processes()
+    assert len(found) == 1, found
+    return found[0]
 
 
 def test_jobs_on_a_celery_worker(celery_api: Api, worker: CeleryWorker) -> None:

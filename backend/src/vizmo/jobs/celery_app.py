@@ -20,10 +20,23 @@ The API process and the task talk through Redis:
   has seen the job), and ``revoke()``, which drops a job still in a worker's queue. (A
   thread pool cannot ``revoke(terminate=True)``; the flag stops a running job instead, by
   its cancel event, then SIGTERM and SIGKILL, like a local one.)
+- where the job is: the runner sets ``vizmo:job:<id>:queued`` when it sends the job; the
+  task, as it begins, swaps it for ``vizmo:job:<id>:alive``, which it renews every
+  :data:`HEARTBEAT` s and which lapses :data:`ALIVE_TTL` s after its last renewal. A job
+  that has neither for :data:`LOST_AFTER` s was lost: its worker died (SIGKILL, OOM), or
+  Redis restarted without its data and the job had not started yet. It fails, saying which.
+
+Faults: a task goes on through a Redis outage (its publishes and looks are dropped meanwhile,
+its outcome is stored with retries once Redis is back), so a job survives a Redis restart
+when it is running; the runner keeps listening and reconnects; a worker takes only the jobs
+it can start at once (``worker_disable_prefetch``), so no job waits inside a worker that
+could die with it; and a new API server :meth:`~CeleryRunner.resume` s the jobs the workers
+still run.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import socket
@@ -31,15 +44,16 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
+import kombu.exceptions
 import redis
 from celery import Celery
 from celery.result import AsyncResult
 
 from vizmo.jobs.process import Limits, run_isolated
-from vizmo.jobs.runners import JobCallbacks
+from vizmo.jobs.runners import JobCallbacks, RunnerUnavailableError
 from vizmo.jobs.spec import SPECS, Ending, JobProgress, Outcome, Spec
 from vizmo.redact import redacted
 
@@ -51,6 +65,24 @@ CANCEL_POLL = 0.1
 """Seconds between the task's looks at its cancel flag."""
 STATE_POLL = 0.5
 """Seconds between the runner's looks at the states of its tasks."""
+HEARTBEAT = 1.0
+"""Seconds between a task's renewals of its job's alive key."""
+ALIVE_TTL = 5.0
+"""Seconds an alive key outlives its last renewal."""
+LOST_AFTER = 5.0
+"""Seconds a job may be neither queued nor alive before it counts as lost (a task whose
+Redis came back empty renews its key within a heartbeat or two)."""
+RETRY_REDIS = 1.0
+"""Seconds a task waits before it tries an unreachable Redis again."""
+REDIS_TIMEOUT = 5.0
+"""Seconds a Redis command (or connecting) may take before it counts as failed."""
+FINAL_STATES = ("SUCCESS", "FAILURE", "REVOKED")
+OUTCOME_WAIT = 5.0
+"""Seconds the runner waits for an outcome once the task said it finished."""
+BROKER_ERRORS = (redis.RedisError, kombu.exceptions.OperationalError)
+"""What Redis being away raises, directly or through Celery (kombu)."""
+WORKER_LOST = "the worker running the job stopped before the job ended (killed, or cut off)"
+QUEUE_LOST = "the job queue lost the job before a worker took it (Redis restarted empty?)"
 logger = logging.getLogger("vizmo.jobs")
 
 
@@ -60,6 +92,21 @@ def channel(job_id: str) -> str:
 
 def cancel_key(job_id: str) -> str:
     return f"vizmo:job:{job_id}:cancel"
+
+
+def queued_key(job_id: str) -> str:
+    return f"vizmo:job:{job_id}:queued"
+
+
+def alive_key(job_id: str) -> str:
+    return f"vizmo:job:{job_id}:alive"
+
+
+def redis_client(redis_url: str) -> redis.Redis:
+    """A client that gives up on an unreachable Redis within :data:`REDIS_TIMEOUT`."""
+    return redis.Redis.from_url(
+        redis_url, socket_timeout=REDIS_TIMEOUT, socket_connect_timeout=REDIS_TIMEOUT
+    )
 
 
 def encode(kind: str, fields: dict[str, Any] | None = None, data: bytes = b"") -> bytes:
@@ -84,7 +131,11 @@ def create_celery(redis_url: str) -> Celery:
         task_track_started=True,
         task_acks_late=False,
         worker_prefetch_multiplier=1,
+        worker_disable_prefetch=True,
         result_expires=CANCEL_TTL,
+        result_backend_always_retry=True,
+        result_backend_max_retries=600,
+        result_backend_max_sleep_between_retries_ms=1000,
         broker_connection_retry_on_startup=True,
         worker_hijack_root_logger=False,
         worker_redirect_stdouts=False,
@@ -103,82 +154,155 @@ def run_task(
 ) -> str:
     """The task's body: the job in a process of its own, its progress published; the
     outcome as JSON."""
-    client = redis.Redis.from_url(redis_url)
+    link = _TaskLink(redis_client(redis_url), job_id)
     try:
-        if client.exists(cancel_key(job_id)):
+        link.begin()
+        if link.cancelled():
             outcome = Outcome(ending=Ending.CANCELLED, error="cancelled before it started")
             return outcome.model_dump_json()
         spec = SPECS.validate_json(spec_json)
-        looked = [0.0, False]
-
-        def cancelled() -> bool:
-            now = time.monotonic()
-            if now - float(looked[0]) >= CANCEL_POLL:
-                looked[:] = [now, bool(client.exists(cancel_key(job_id)))]
-            return bool(looked[1])
 
         def started(pid: int) -> None:
-            where = {"pid": pid, "host": hostname or socket.gethostname()}
-            client.publish(channel(job_id), encode("started", where))
+            link.publish("started", {"pid": pid, "host": hostname or socket.gethostname()})
 
         def progress(report: JobProgress) -> None:
-            fields = report.counts()
-            client.publish(channel(job_id), encode("progress", fields, report.roadmap or b""))
+            link.publish("progress", report.counts(), report.roadmap or b"")
 
         outcome = run_isolated(
-            spec, limits=limits, cancelled=cancelled, on_start=started, on_progress=progress
+            spec, limits=limits, cancelled=link.cancelled, on_start=started, on_progress=progress
         )
-        text = outcome.model_dump_json()
-        client.publish(channel(job_id), encode("finished", {"ending": outcome.ending.value}))
-        return text
+        link.beat()  # the key outlives the outcome's storing (retried while Redis is away)
+        link.publish("finished", {"ending": outcome.ending.value})
+        return outcome.model_dump_json()
     finally:
-        client.close()
+        link.client.close()
+
+
+class _TaskLink:
+    """A task's side of Redis: its alive key, its cancel flag and its messages. None of these
+    may end the job when Redis is away: a failed command is dropped (and tried again after
+    :data:`RETRY_REDIS` s), and the job goes on."""
+
+    def __init__(self, client: redis.Redis, job_id: str) -> None:
+        self.client, self.job_id = client, job_id
+        self.beaten = self.looked = self.retry_at = 0.0
+        self.cancel = False
+        self.away = False
+
+    def _call(self, command: Callable[[], object]) -> bool:
+        """Run ``command``; whether it went through."""
+        now = time.monotonic()
+        if self.away and now < self.retry_at:
+            return False
+        try:
+            command()
+        except redis.RedisError as error:
+            if not self.away:
+                logger.warning(
+                    "job %s: cannot reach Redis (%s); the job goes on", self.job_id, error
+                )
+            self.away, self.retry_at = True, now + RETRY_REDIS
+            return False
+        if self.away:
+            logger.info("job %s: reached Redis again", self.job_id)
+            self.away = False
+        return True
+
+    def begin(self) -> None:
+        """Swap the job's queued mark for its alive key."""
+
+        def swap() -> None:
+            pipeline = self.client.pipeline(transaction=True)
+            pipeline.delete(queued_key(self.job_id))
+            pipeline.set(alive_key(self.job_id), b"1", px=int(ALIVE_TTL * 1000))
+            pipeline.execute()
+
+        self._call(swap)
+        self.beaten = time.monotonic()
+
+    def beat(self) -> None:
+        self.beaten = time.monotonic()
+        self._call(lambda: self.client.set(alive_key(self.job_id), b"1", px=int(ALIVE_TTL * 1000)))
+
+    def cancelled(self) -> bool:
+        """Whether the job is cancelled (looked at every :data:`CANCEL_POLL` s; the alive
+        key is renewed on the way, this being called every few hundredths of a second)."""
+        now = time.monotonic()
+        if now - self.beaten >= HEARTBEAT:
+            self.beat()
+        if now - self.looked >= CANCEL_POLL:
+            self.looked = now
+
+            def look() -> None:
+                self.cancel = bool(self.client.exists(cancel_key(self.job_id)))
+
+            self._call(look)
+        return self.cancel
+
+    def publish(self, kind: str, fields: dict[str, Any], data: bytes = b"") -> None:
+        self._call(lambda: self.client.publish(channel(self.job_id), encode(kind, fields, data)))
 
 
 @dataclass
 class _Watched:
     callbacks: JobCallbacks
     started: bool = False
-    seen: float = field(default_factory=time.monotonic)
-    """When the job was last heard of (a message, or a state that says it runs)."""
+    missing: float | None = None
+    """Since when the job has been neither queued nor alive (None: it is one or the other)."""
     finishing: bool = False
 
 
 class CeleryRunner:
     """Jobs sent to Celery workers; their progress and outcomes heard through Redis. A job
-    that started and then goes silent for ``lost_after`` seconds (its worker died) fails."""
+    that is neither queued nor alive for :data:`LOST_AFTER` s fails (see the module's
+    docstring); while Redis is away, the runner keeps trying it."""
 
     def __init__(self, redis_url: str, limits: Limits | None = None) -> None:
         self.redis_url = redis_url
         self.limits = limits or Limits()
-        self.lost_after = self.limits.stall + 10.0
         self.app = create_celery(redis_url)
-        self.redis = redis.Redis.from_url(redis_url)
+        # The listener asks again itself: a read must fail at once, not wait for Redis.
+        self.app.conf.result_backend_always_retry = False
+        self.redis = redis_client(redis_url)
         self._jobs: dict[str, _Watched] = {}
         self._lock = threading.Lock()
         self._stopping = threading.Event()
+        self._away = False
         self._finisher = ThreadPoolExecutor(max_workers=2, thread_name_prefix="vizmo-celery")
         self._pubsub = self.redis.pubsub(ignore_subscribe_messages=True)
-        self._pubsub.psubscribe(CHANNELS)
+        self._reconnect()
         self._listener = threading.Thread(target=self._listen, name="vizmo-jobs", daemon=True)
         self._listener.start()
 
     def submit(self, job_id: str, spec: Spec, callbacks: JobCallbacks) -> None:
         with self._lock:
             self._jobs[job_id] = _Watched(callbacks)
-        self.app.send_task(
-            TASK, args=[job_id, spec.model_dump_json(), asdict(self.limits)], task_id=job_id
-        )
+        try:
+            self.redis.set(queued_key(job_id), b"1", ex=CANCEL_TTL)
+            self.app.send_task(
+                TASK, args=[job_id, spec.model_dump_json(), asdict(self.limits)], task_id=job_id
+            )
+        except BROKER_ERRORS as error:
+            with self._lock:
+                self._jobs.pop(job_id, None)
+            raise RunnerUnavailableError(f"cannot reach the job queue ({error})") from None
 
     def cancel(self, job_id: str) -> None:
-        self.redis.set(cancel_key(job_id), b"1", ex=CANCEL_TTL)
-        self.app.control.revoke(job_id)
+        try:
+            self.redis.set(cancel_key(job_id), b"1", ex=CANCEL_TTL)
+            self.app.control.revoke(job_id)
+        except BROKER_ERRORS as error:
+            raise RunnerUnavailableError(f"cannot reach the job queue ({error})") from None
 
-    def abandon(self, job_id: str) -> None:
-        self.cancel(job_id)
+    def resume(self, job_id: str, callbacks: JobCallbacks, *, running: bool) -> bool:
+        """The workers go on without the server: follow the job again (its outcome waits in
+        the result backend, should it have ended meanwhile)."""
+        with self._lock:
+            self._jobs[job_id] = _Watched(callbacks, started=running)
+        return True
 
     def close(self) -> None:
-        """Stop listening; the workers go on with their jobs (a new server fails them)."""
+        """Stop listening; the workers go on with their jobs (a new server resumes them)."""
         self._stopping.set()
         self._listener.join(5.0)
         self._finisher.shutdown(wait=True)
@@ -195,10 +319,18 @@ class CeleryRunner:
                 if time.monotonic() - polled >= STATE_POLL:
                     polled = time.monotonic()
                     self._poll_states()
-            except Exception:  # Redis away for a moment: keep listening
-                logger.exception("listening for job messages")
+                if self._away:
+                    logger.warning("reached Redis at %s again", redacted(self.redis_url))
+                    self._away = False
+            except BROKER_ERRORS as error:  # Redis away: keep trying, say so once
+                if not self._away:
+                    logger.warning("lost Redis at %s: %s", redacted(self.redis_url), error)
+                    self._away = True
                 self._stopping.wait(1.0)
                 self._reconnect()
+            except Exception:
+                logger.exception("following the jobs")
+                self._stopping.wait(1.0)
 
     def _reconnect(self) -> None:
         try:
@@ -206,7 +338,7 @@ class CeleryRunner:
             self._pubsub = self.redis.pubsub(ignore_subscribe_messages=True)
             self._pubsub.psubscribe(CHANNELS)
         except redis.RedisError:
-            logger.warning("cannot reach Redis at %s", redacted(self.redis_url))
+            self._away = True  # the listener tries again
 
     def _watched(self, job_id: str) -> _Watched | None:
         with self._lock:
@@ -219,7 +351,6 @@ class CeleryRunner:
         if watched is None or watched.finishing:
             return
         fields, data = decode(message["data"])
-        watched.seen = time.monotonic()
         kind = fields.pop("type")
         if kind == "started":
             self._start(watched)
@@ -227,7 +358,7 @@ class CeleryRunner:
             self._start(watched)
             watched.callbacks.progress(JobProgress(**fields, roadmap=data or None))
         elif kind == "finished":
-            self._collect(job_id, watched, AsyncResult(job_id, app=self.app))
+            self._collect(job_id, watched)
 
     def _start(self, watched: _Watched) -> None:
         if not watched.started:
@@ -239,47 +370,62 @@ class CeleryRunner:
             jobs = [(i, w) for i, w in self._jobs.items() if not w.finishing]
         now = time.monotonic()
         for job_id, watched in jobs:
-            result = AsyncResult(job_id, app=self.app)
-            state = result.state
-            if state in ("SUCCESS", "FAILURE", "REVOKED"):
-                self._collect(job_id, watched, result)
-            elif state == "STARTED":
+            state = AsyncResult(job_id, app=self.app).state
+            if state in FINAL_STATES:
+                self._collect(job_id, watched)
+                continue
+            if state == "STARTED":
                 self._start(watched)
-                if now - watched.seen > self.lost_after:
-                    lost = f"lost contact with the worker: no word for {self.lost_after:g} s"
-                    self._end(job_id, watched, Outcome(ending=Ending.FAILED, error=lost))
-            else:
-                watched.seen = now
+            if self.redis.exists(queued_key(job_id), alive_key(job_id)):
+                watched.missing = None
+            elif watched.missing is None:
+                watched.missing = now
+            elif now - watched.missing >= LOST_AFTER:
+                self._lose(job_id, watched)
 
-    def _collect(self, job_id: str, watched: _Watched, result: AsyncResult) -> None:
-        """Fetch the task's outcome (in another thread: the listener goes on)."""
+    def _lose(self, job_id: str, watched: _Watched) -> None:
+        """Fail a lost job, and flag it cancelled, should a worker still hold it."""
+        with contextlib.suppress(*BROKER_ERRORS):
+            self.redis.set(cancel_key(job_id), b"1", ex=CANCEL_TTL)
+        error = WORKER_LOST if watched.started else QUEUE_LOST
         watched.finishing = True
+        outcome = Outcome(ending=Ending.FAILED, error=error)
+        self._finisher.submit(self._finish, job_id, watched, outcome)
 
-        def fetch() -> Outcome:
-            deadline = time.monotonic() + 10.0
-            while result.state not in ("SUCCESS", "FAILURE", "REVOKED"):
-                if time.monotonic() > deadline:
-                    return Outcome(ending=Ending.FAILED, error="the worker sent no outcome")
-                time.sleep(0.05)
-            if result.state == "REVOKED":
-                return Outcome(ending=Ending.CANCELLED, error="cancelled")
-            if result.state == "FAILURE":
-                return Outcome(ending=Ending.FAILED, error=f"the worker failed: {result.result}")
-            outcome = Outcome.model_validate_json(result.result)
+    def _collect(self, job_id: str, watched: _Watched) -> None:
+        """Fetch the task's outcome in another thread (the listener goes on). One not stored
+        within :data:`OUTCOME_WAIT` s (Redis away) is left to the next polls."""
+        watched.finishing = True
+        self._finisher.submit(self._fetch, job_id, watched)
+
+    def _fetch(self, job_id: str, watched: _Watched) -> None:
+        result = AsyncResult(job_id, app=self.app)
+        deadline = time.monotonic() + OUTCOME_WAIT
+        while True:
+            with contextlib.suppress(*BROKER_ERRORS):
+                if result.state in FINAL_STATES:  # kept by the result once final
+                    break
+            if time.monotonic() > deadline:
+                watched.finishing = False
+                return
+            time.sleep(0.05)
+        self._finish(job_id, watched, _outcome_of(result))
+        with contextlib.suppress(*BROKER_ERRORS):  # recorded: a new server need not find it
             result.forget()
-            return outcome
 
-        self._finisher.submit(self._finish, job_id, watched, fetch)
-
-    def _end(self, job_id: str, watched: _Watched, outcome: Outcome) -> None:
-        watched.finishing = True
-        self._finisher.submit(self._finish, job_id, watched, lambda: outcome)
-
-    def _finish(self, job_id: str, watched: _Watched, fetch: Callable[[], Outcome]) -> None:
-        try:
-            outcome = fetch()
-        except Exception as error:
-            outcome = Outcome(ending=Ending.FAILED, error=f"{type(error).__name__}: {error}")
+    def _finish(self, job_id: str, watched: _Watched, outcome: Outcome) -> None:
         with self._lock:
             self._jobs.pop(job_id, None)
         watched.callbacks.finished(outcome)
+
+
+def _outcome_of(result: AsyncResult) -> Outcome:
+    """The outcome of a task in a final state (its return value, for one that succeeded)."""
+    if result.state == "REVOKED":
+        return Outcome(ending=Ending.CANCELLED, error="cancelled")
+    if result.state == "FAILURE":
+        return Outcome(ending=Ending.FAILED, error=f"the worker failed: {result.result}")
+    try:
+        return Outcome.model_validate_json(result.result)
+    except ValueError as error:
+        return Outcome(ending=Ending.FAILED, error=f"the worker's outcome: {error}")

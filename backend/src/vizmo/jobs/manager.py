@@ -25,7 +25,6 @@ from sqlalchemy.orm import Session
 from vizmo.api import workspace_files as loaded
 from vizmo.api.messages import ChangedFile, FilesChanged
 from vizmo.api.problems import ApiError, not_found
-from vizmo.formats.env import mesh_names
 from vizmo.formats.registry import extension
 from vizmo.jobs.process import Limits
 from vizmo.jobs.records import (
@@ -41,7 +40,7 @@ from vizmo.jobs.records import (
     JobProgressValues,
     JobResult,
 )
-from vizmo.jobs.runners import JobCallbacks, LocalRunner, Runner
+from vizmo.jobs.runners import JobCallbacks, LocalRunner, Runner, RunnerUnavailableError
 from vizmo.jobs.spec import BenchmarkSpec, Ending, JobProgress, JobSpec, JobStats, Outcome, Spec
 from vizmo.planning.benchmark import BenchmarkRequest
 from vizmo.planning.catalog import CatalogError, planner_spec, validate_params
@@ -61,15 +60,16 @@ if TYPE_CHECKING:
 logger = logging.getLogger("vizmo.jobs")
 CANCEL_WAIT = 1.5
 """Seconds a cancel request waits for the job to stop before it answers 202."""
-RESTARTED = "the server restarted"
+RESTARTED = "the server restarted, and the job's process ended with the old one"
 STOPPED = "the server stopped"
+RETRY_LATER = {"Retry-After": "5"}
+"""The header of a 503 for a job queue that cannot be reached."""
 MIB = 1024 * 1024
 _ENDINGS = {
     Ending.SUCCEEDED: JobState.SUCCEEDED,
     Ending.FAILED: JobState.FAILED,
     Ending.CANCELLED: JobState.CANCELLED,
 }
-_OWN_FOLDER_KINDS = (".xml", ".robot")
 """Environments that name other files than meshes (robot files, environments): these take
 every file of their folder along."""
 
@@ -160,7 +160,7 @@ class _Inputs:
 
 class JobManager:
     """Jobs of one API process (see the module's docstring). :meth:`start` (on server start)
-    creates the runner and fails the jobs a previous server left unfinished."""
+    creates the runner and takes up the jobs a previous server left unfinished."""
 
     def __init__(self, services: Services, runner: Runner | None = None) -> None:
         self.services = services
@@ -179,27 +179,35 @@ class JobManager:
     # --- lifecycle ---------------------------------------------------------------------
 
     def start(self) -> list[str]:
-        """Make the runner; fail every job left queued or running (by a server that is
-        gone: its processes went with it); the ids of those."""
+        """Make the runner; hand it the jobs a previous server left queued or running, to
+        follow to their ends (Celery's workers go on with them); fail those it cannot follow
+        (a local runner's died with the server that ran them); the ids of the failed."""
         if self._runner is None:
             self._runner = make_runner(self.services.settings)
         self.snapshots.mkdir(parents=True, exist_ok=True)
-        with self.services.db.write() as session:
+        with self.services.db.read() as session:
             left = stored.unfinished(session)
-            for job in left:
-                stored.finish(session, job.id, JobState.FAILED, error=RESTARTED)
+        lost = []
+        for job in left:
+            with self._lock:
+                self._done[job.id] = threading.Event()
+            callbacks = self._callbacks(job.id, job.workspace_id)
+            if not self.runner.resume(job.id, callbacks, running=job.state is JobState.RUNNING):
+                with self._lock:
+                    del self._done[job.id]
+                lost.append(job)
+        with self.services.db.write() as session:
+            for job in lost:
+                if not stored.finish(session, job.id, JobState.FAILED, error=RESTARTED):
+                    continue
                 owner = stored.owner_of(session, job)
                 payload = JobFinished(
                     job_id=job.id, state=JobState.FAILED, result=None, error=RESTARTED, files=[]
                 )
                 events.append(session, job.workspace_id, "job_finished", owner, _dump(payload))
-        for job in left:
-            try:
-                self.runner.abandon(job.id)
-            except Exception:  # a broker away now: the job's cancel flag is best effort
-                logger.warning("could not tell the workers to drop job %s", job.id)
+        for job in lost:
             self.services.hub.notify(job.workspace_id)
-        return [job.id for job in left]
+        return [job.id for job in lost]
 
     def close(self) -> None:
         """Cancel the jobs of this process and wait for their ends."""
@@ -241,7 +249,9 @@ class JobManager:
                 raise invalid(
                     f"no query {query_index} in {query.path}: it has {len(queries.queries)}"
                 )
-        meshes = self._mesh_files(found, environment, heads)
+        # The files it was read from: its meshes, and for XML problems and robot files, their
+        # folder's files.
+        meshes = [heads[p] for p in environment.sources if p != environment.path and p in heads]
         return _Inputs(env, query, start_map, meshes)
 
     def _spec_files(self, inputs: _Inputs, outputs: list[str]) -> dict[str, bytes]:
@@ -330,30 +340,6 @@ class JobManager:
         assert info.blob is not None
         return self.services.blobs.get(info.blob)
 
-    @staticmethod
-    def _mesh_files(
-        found: loaded.Checkout,
-        environment: loaded.LoadedEnvironment,
-        heads: dict[str, RevisionInfo],
-    ) -> list[RevisionInfo]:
-        """The workspace files of the environment's meshes (as its reader resolves them:
-        relative to its folder); for XML problems and robot files, their folder's files."""
-        root = found.folder
-        env_file = found.local(environment.path)
-        folder = Path(environment.environment.folder or env_file.parent)
-        names: dict[str, None] = {}
-        for mesh in mesh_names(environment.environment):
-            target = os.path.relpath(os.path.normpath(folder / mesh), root).replace(os.sep, "/")
-            if target in heads:
-                names[target] = None
-        if extension(environment.path) in _OWN_FOLDER_KINDS:
-            prefix = posixpath.dirname(environment.path)
-            for path in heads:
-                if not prefix or path.startswith(prefix + "/"):
-                    names[path] = None
-        names.pop(environment.path, None)
-        return [heads[name] for name in names]
-
     def submit(self, workspace_id: str, owner: User, body: JobCreate) -> stored.JobRow:
         """Record a planner job and hand it to the runner."""
         return self._submit(workspace_id, owner, stored.new_id(), self.prepare(workspace_id, body))
@@ -382,17 +368,25 @@ class JobManager:
             )
         with self._lock:
             self._done[job_id] = threading.Event()
-        callbacks = JobCallbacks(
-            started=lambda: self._started(job_id, workspace_id),
-            progress=lambda report: self._progress(job_id, workspace_id, report),
-            finished=lambda outcome: self._finished(job_id, outcome),
-        )
         try:
-            self.runner.submit(job_id, prepared.spec, callbacks)
+            self.runner.submit(job_id, prepared.spec, self._callbacks(job_id, workspace_id))
+        except RunnerUnavailableError as error:
+            message = f"the job could not be queued: {error}"
+            self._finished(job_id, _failure(message))
+            raise ApiError(
+                503, "unavailable", message, detail={"job_id": job_id}, headers=RETRY_LATER
+            ) from None
         except Exception as error:
             self._finished(job_id, _failure(f"the job could not be queued: {error}"))
             raise
         return row
+
+    def _callbacks(self, job_id: str, workspace_id: str) -> JobCallbacks:
+        return JobCallbacks(
+            started=lambda: self._started(job_id, workspace_id),
+            progress=lambda report: self._progress(job_id, workspace_id, report),
+            finished=lambda outcome: self._finished(job_id, outcome),
+        )
 
     # --- what the runner reports -----------------------------------------------------------
 
@@ -408,9 +402,13 @@ class JobManager:
                 )
                 payload = JobProgressed(job_id=job_id, state=JobState.RUNNING, progress=progress)
                 self._publish(session, workspace_id, "job_progress", payload)
+                ended = False
+            else:  # running already (a job resumed after a restart), or ended, or gone
+                job = stored.get(session, job_id)
+                ended = job is None or job.state.finished
         if moved:
             self.services.hub.notify(workspace_id)
-        else:  # cancelled meanwhile, or its workspace is gone
+        elif ended:  # cancelled meanwhile, or its workspace is gone
             self.runner.cancel(job_id)
 
     def _progress(self, job_id: str, workspace_id: str, report: JobProgress) -> None:
@@ -439,6 +437,8 @@ class JobManager:
                 self._keep_snapshot(job_id, outcome.output.roadmap)
             try:
                 workspace_id = self._record_end(job_id, outcome)
+            except _EndedMeanwhileError:  # rolled back: nothing saved twice
+                workspace_id = None
             except Exception as error:  # saving failed (the workspace went?): say so
                 workspace_id = self._record_end(
                     job_id, _failure(f"the results could not be saved: {error}", outcome.log)
@@ -491,7 +491,7 @@ class JobManager:
             progress = None
             if outcome.progress is not None:
                 progress = JobProgressValues(**outcome.progress.counts()).model_dump()
-            stored.finish(
+            ended = stored.finish(
                 session,
                 job_id,
                 state,
@@ -500,6 +500,8 @@ class JobManager:
                 log=outcome.log,
                 progress=progress,
             )
+            if not ended:  # another server following the job recorded it first: keep its
+                raise _EndedMeanwhileError
             if saved:
                 changed = FilesChanged(
                     files=[ChangedFile(path=i.path, revision=i.number) for i in saved],
@@ -539,17 +541,34 @@ class JobManager:
                     )
                     owner = stored.owner_of(session, job)
                     events.append(session, workspace_id, "job_finished", owner, _dump(payload))
-            self.runner.cancel(job_id)
+            try:
+                self.runner.cancel(job_id)
+            except RunnerUnavailableError:  # a worker that starts it finds it ended, and stops
+                if not moved:
+                    raise self._unstoppable(job_id) from None
+                logger.warning("job %s: the workers could not be told of its cancel", job_id)
             if moved:
                 self.services.hub.notify(workspace_id)
                 return self._job(workspace_id, job_id), True
         with self._lock:
             done = self._done.get(job_id)
-        self.runner.cancel(job_id)
+        try:
+            self.runner.cancel(job_id)
+        except RunnerUnavailableError:
+            raise self._unstoppable(job_id) from None
         if done is not None:
             done.wait(CANCEL_WAIT)
         job = self._job(workspace_id, job_id)
         return job, job.state.finished
+
+    @staticmethod
+    def _unstoppable(job_id: str) -> ApiError:
+        return ApiError(
+            503,
+            "unavailable",
+            f"job {job_id} could not be stopped: the job queue is unreachable; try again",
+            headers=RETRY_LATER,
+        )
 
     def _job(self, workspace_id: str, job_id: str) -> stored.JobRow:
         with self.services.db.read() as session:
@@ -574,6 +593,10 @@ class JobManager:
             return self._snapshot_file(job_id).read_bytes()
         except FileNotFoundError:
             return None
+
+
+class _EndedMeanwhileError(Exception):
+    """The job's end was recorded by another transaction while this one saved its files."""
 
 
 def _save_message(job: stored.JobRow) -> str:

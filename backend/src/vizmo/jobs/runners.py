@@ -4,7 +4,7 @@ happens) and runs it somewhere, each job in a process of its own
 
 - :class:`LocalRunner` (the default): processes started by this one, at most ``workers`` at
   a time, the rest waiting in order;
-- :class:`vizmo.jobs.celery.CeleryRunner` (``VIZMO_JOBS=celery``): Celery workers reached
+- :class:`vizmo.jobs.celery_app.CeleryRunner` (``VIZMO_JOBS=celery``): Celery workers reached
   through Redis.
 
 The callbacks are called from the runner's threads, in order: ``started`` once, then
@@ -24,6 +24,10 @@ from vizmo.jobs.process import Limits, run_isolated
 from vizmo.jobs.spec import Ending, JobProgress, Outcome, Spec
 
 
+class RunnerUnavailableError(RuntimeError):
+    """The runner cannot be reached now (Celery's Redis is down): try again later."""
+
+
 @dataclass(frozen=True)
 class JobCallbacks:
     started: Callable[[], None]
@@ -33,13 +37,15 @@ class JobCallbacks:
 
 class Runner(Protocol):
     def submit(self, job_id: str, spec: Spec, callbacks: JobCallbacks) -> None:
-        """Queue the job; returns at once."""
+        """Queue the job; returns at once (RunnerUnavailableError: it could not be queued)."""
 
     def cancel(self, job_id: str) -> None:
-        """Stop the job (or keep it from starting); its ``finished`` says how it ended."""
+        """Stop the job (or keep it from starting); its ``finished`` says how it ended.
+        RunnerUnavailableError when the stop cannot be passed on now."""
 
-    def abandon(self, job_id: str) -> None:
-        """Stop a job this runner may not know (one a previous server started)."""
+    def resume(self, job_id: str, callbacks: JobCallbacks, *, running: bool) -> bool:
+        """Follow a job a previous server started (``running``: it had reported its start),
+        as if submitted here; False when the job cannot still be running anywhere."""
 
     def close(self) -> None:
         """Cancel every job and wait for their ends."""
@@ -115,8 +121,9 @@ class LocalRunner:
         if job is not None:
             job.cancel.set()
 
-    def abandon(self, job_id: str) -> None:
+    def resume(self, job_id: str, callbacks: JobCallbacks, *, running: bool) -> bool:
         """A previous server's jobs died with it (their processes die with their parent)."""
+        return False
 
     def close(self) -> None:
         with self._lock:

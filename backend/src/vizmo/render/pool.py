@@ -9,8 +9,8 @@ once a new one is refused (:class:`RendererBusyError`) rather than kept waiting.
 Pages are taken from the warm ones or opened when none is left, by the job that needs one,
 so a failure to open one is that job's error and never shrinks the pool. A page whose
 picture failed in the page's own code (a scene it could not draw) stays; one that crashed,
-or whose browser died, is dropped, the browser is started again when it died, and the job is
-tried once more on a new page.
+or whose browser died (also while a page opened for it), is dropped, the browser is started
+again when it died, and the job is tried once more on a new page.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ from vizmo.render.site import ORIGIN, answer
 READY = "() => ['ready', 'drawn'].includes(document.body.dataset.state)"
 PAGE_TIMEOUT_MS = 30_000
 """How long a new page may take to reach the render page's "ready"."""
+GONE_POLL = 0.2
+"""Seconds between looks at the browser while a page opens."""
 T = TypeVar("T")
 
 
@@ -156,7 +158,13 @@ class Renderer:
     async def _warm(self) -> None:
         async with self._drawing:
             while len(self._spare) < self.pages:
-                self._spare.append(await self._new_page())
+                try:
+                    page = await self._new_page()
+                except _CrashedError as crash:
+                    raise RendererUnavailableError(
+                        f"Chromium died as it started: {crash}"
+                    ) from None
+                self._spare.append(page)
 
     async def _browser_up(self) -> Browser:
         """The browser, started (again, if it died)."""
@@ -181,15 +189,34 @@ class Renderer:
             return self._browser
 
     async def _new_page(self) -> Page:
+        """A page on the render page; a _CrashedError when the browser died meanwhile (a
+        job tries again, in a new one). Playwright may leave a new page pending for ever
+        when the browser dies under it, so the browser is watched meanwhile."""
         browser = await self._browser_up()
-        page = await browser.new_page()
+        opening = asyncio.ensure_future(self._open(browser))
         try:
+            while not (await asyncio.wait({opening}, timeout=GONE_POLL))[0]:
+                if not browser.is_connected():
+                    opening.cancel()
+                    raise _CrashedError("the browser died as a page opened")
+        except asyncio.CancelledError:
+            opening.cancel()
+            raise
+        return opening.result()
+
+    async def _open(self, browser: Browser) -> Page:
+        page: Page | None = None
+        try:
+            page = await browser.new_page()
             page.on("crash", self._crashed.add)
             await page.route(f"{ORIGIN}/**", self._serve)
             await page.goto(f"{ORIGIN}/render", timeout=PAGE_TIMEOUT_MS)
             await page.wait_for_function(READY, timeout=PAGE_TIMEOUT_MS)
         except Error as error:
-            await _closed(page)
+            if page is not None:
+                await _closed(page)
+            if not browser.is_connected():
+                raise _CrashedError(error.message) from None
             raise RendererUnavailableError(
                 f"the render page did not open: {error.message}"
             ) from None
