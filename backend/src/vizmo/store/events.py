@@ -7,7 +7,7 @@ from __future__ import annotations
 from datetime import UTC, datetime, timedelta
 from typing import Any
 
-from sqlalchemy import delete, select, update
+from sqlalchemy import delete, func, select, update
 from sqlalchemy.orm import Session
 
 from vizmo.store.tables import Event, Presence, User
@@ -15,11 +15,27 @@ from vizmo.store.tables import Event, Presence, User
 PRESENCE_TIMEOUT = timedelta(seconds=60)
 """A connection not seen for this long counts as gone (its server may have died)."""
 REPLAY_LIMIT = 1000
+APPEND_LOCK = 0x76697A6D
+"""The first key of the PostgreSQL advisory locks that order the appends of a workspace
+(the second is a hash of the workspace id)."""
+
+
+def _take_turn(session: Session, workspace_id: str) -> None:
+    """Wait until no other transaction is appending to the workspace's log, and keep others
+    waiting until this one ends. PostgreSQL gives an event its id at the insert but shows it
+    at the commit, so of two events appended at once the higher id could be seen first, and
+    a reader that follows the log by ``id > last`` (every WebSocket) would never see the
+    lower one. SQLite's writes take turns anyway."""
+    if session.get_bind().dialect.name == "postgresql":
+        session.execute(
+            select(func.pg_advisory_xact_lock(APPEND_LOCK, func.hashtext(workspace_id)))
+        )
 
 
 def append(
     session: Session, workspace_id: str, kind: str, actor: User | None, payload: dict[str, Any]
 ) -> Event:
+    _take_turn(session, workspace_id)
     event = Event(
         workspace_id=workspace_id,
         type=kind,
