@@ -26,6 +26,7 @@ from vizmo.client.load import error_summary, run
 PASSWORD = "bench-password"
 USERS, SECONDS, SOCKETS, BROADCASTS = 50, 60.0, 200, 20
 FANOUT_P99_MS = 100.0
+PROBLEM_LINES = 60
 STARTUP = 120.0
 """Seconds the first start may take: migrations, the admin, planning the demos."""
 
@@ -52,6 +53,16 @@ def serve(data: Path) -> tuple[subprocess.Popen[bytes], str]:
     raise RuntimeError("vizmo serve did not start:\n" + "\n".join(tail))
 
 
+def server_problems(log: Path) -> list[str]:
+    """The server log's warnings and errors, each traceback shown by its last line."""
+    lines = log.read_text(errors="replace").splitlines()
+    return [
+        line
+        for line in lines
+        if line and not line[0].isspace() and not line.startswith(("INFO:", "Traceback", "["))
+    ]
+
+
 def main() -> None:
     with tempfile.TemporaryDirectory() as scratch:
         process, base = serve(Path(scratch) / "data")
@@ -70,6 +81,7 @@ def main() -> None:
         finally:
             process.terminate()
             process.wait(30)
+            problems = server_problems(Path(scratch) / "data" / "serve.log")
     load, fanout = report.summary()["load"], report.summary()["fanout"]
     print(f"{USERS} users for {SECONDS:g} s:")
     for action, figures in load["actions"].items():
@@ -87,6 +99,9 @@ def main() -> None:
     print(f"errors: {len(errors)}")
     for error in error_summary(errors):
         print(f"  {error['count']}x {error['action']}: {error['reason']}")
+    if problems:
+        print("the server's log lines about problems:")
+        print("\n".join(problems[:PROBLEM_LINES]))
     p99 = latency["p99_ms"]
     fast = p99 is not None and p99 < FANOUT_P99_MS
     print(

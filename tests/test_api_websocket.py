@@ -4,6 +4,7 @@ Every receive is bounded (api_support.receive), so a missing message fails, neve
 
 from __future__ import annotations
 
+import logging
 from typing import Any
 
 import pytest
@@ -18,6 +19,7 @@ from tests.api_support import (
     receive_until,
     upload,
 )
+from vizmo.api import feeds
 from vizmo.formats import env as env_format
 from vizmo.model import Environment
 
@@ -127,6 +129,44 @@ def test_reconnect_replays_what_was_missed(room) -> None:
         fresh, skipped = receive_until(socket, lambda m: m["type"] == "event")
         assert skipped == [] and fresh["kind"] == "presence", "without ?after nothing is replayed"
         assert fresh["id"] > hello["last_event"]
+
+
+def test_a_socket_further_behind_than_the_shared_window_misses_nothing(
+    room, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The workspace's connections share one feed of its latest events (vizmo.api.feeds);
+    one that reconnects from further back reads its way up from the database."""
+    monkeypatch.setattr(feeds, "WINDOW", 2)
+    workspace, alice, bob = room
+    url = f"/ws/workspaces/{workspace}"
+    names = [f"{n}.txt" for n in range(5)]
+    with connect(alice, url) as watching:
+        receive(watching)
+        before, _ = receive_until(watching, is_event("presence"))
+        for name in names:
+            assert upload(bob, workspace, {name: b"x"}).status_code == 201
+        live = [receive_until(watching, is_event("files_changed"))[0] for _ in names]
+        with connect(alice, f"{url}?after={before['id']}") as behind:
+            receive(behind)
+            replayed = [receive_until(behind, is_event("files_changed"))[0] for _ in names]
+            assert [m["id"] for m in replayed] == [m["id"] for m in live]
+            assert [m["payload"]["files"][0]["path"] for m in replayed] == names
+            arrival, _ = receive_until(behind, is_event("presence"))
+            assert receive_until(watching, is_event("presence"))[0]["id"] == arrival["id"]
+            assert upload(bob, workspace, {"late.txt": b"y"}).status_code == 201
+            late = [receive_until(s, is_event("files_changed"))[0] for s in (watching, behind)]
+            assert late[0] == late[1] and late[0]["id"] > arrival["id"]
+
+
+def test_a_socket_open_on_a_workspace_deleted_meanwhile_closes_quietly(
+    room, caplog: pytest.LogCaptureFixture
+) -> None:
+    workspace, alice, _bob = room
+    with connect(alice, f"/ws/workspaces/{workspace}") as socket:
+        receive(socket)
+        receive_until(socket, is_event("presence"))
+        assert alice.delete(f"{API}/workspaces/{workspace}").status_code == 204
+    assert [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING] == []
 
 
 def test_invalid_messages_get_an_error_and_the_connection_stays(room) -> None:

@@ -79,6 +79,12 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+KEEP_ALIVE_SECONDS = 30
+"""How long an idle connection stays open: longer than clients keep theirs (httpx 5 s), so
+that the client closes first. With uvicorn's 5 s, a request sent on a connection as the
+server closed it was reset (the load run's lone errors)."""
+
+
 def _log_config() -> dict[str, Any]:
     """uvicorn's logging, and the root logger's, every record passed through the filter that
     redacts credentials (uvicorn's lines carry the WebSocket's ``?token=``)."""
@@ -101,7 +107,14 @@ def _serve(args: argparse.Namespace) -> int:
 
     settings = Settings.from_environment(Path(args.data), render_at_start=True)
     app = create_app(settings)
-    uvicorn.run(app, host=args.host, port=args.port, log_level="info", log_config=_log_config())
+    uvicorn.run(
+        app,
+        host=args.host,
+        port=args.port,
+        log_level="info",
+        log_config=_log_config(),
+        timeout_keep_alive=KEEP_ALIVE_SECONDS,
+    )
     return 0
 
 

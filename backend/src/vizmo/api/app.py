@@ -20,6 +20,7 @@ from vizmo.store.blobs import BlobStore
 from vizmo.store.database import Database
 
 from . import problems, spa, ws
+from .feeds import WorkspaceFeeds
 from .limits import BodyLimit
 from .openapi import openapi_of
 from .routes import (
@@ -103,6 +104,7 @@ def create_app(settings: Settings) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.services = services
+    app.state.feeds = WorkspaceFeeds(services.db, services.hub)
     app.openapi = openapi_of(app)  # type: ignore[method-assign]
     problems.install(app)
     routers = (

@@ -10,7 +10,6 @@ workspace, or not a member: the same answer)."""
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import json
 import logging
 import secrets
@@ -20,6 +19,7 @@ from urllib.parse import urlsplit
 import anyio
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
+from sqlalchemy.exc import IntegrityError
 from starlette.concurrency import run_in_threadpool
 
 from vizmo.errors import FormatError
@@ -30,10 +30,10 @@ from vizmo.store.tables import Role, User
 from . import drafts
 from .auth import Caller, check_access, identify
 from .drafts import EditRequest
+from .feeds import WorkspaceFeed, WorkspaceFeeds, events_after
 from .messages import (
     CLIENT_MESSAGES,
     ErrorMessage,
-    EventMessage,
     HelloMessage,
     PingMessage,
     PongMessage,
@@ -47,8 +47,6 @@ from .services import Services, websocket_services
 
 router = APIRouter()
 log = logging.getLogger(__name__)
-POLL_SECONDS = 1.0
-"""How often a connection looks for events written by other processes."""
 HEARTBEAT_SECONDS = 20.0
 MAX_SELECTION = 2000
 """Characters of a selection message's JSON: a description, not data."""
@@ -59,6 +57,11 @@ def _same_origin(websocket: WebSocket) -> bool:
     if origin is None:
         return True  # not a browser: browsers always send Origin on WebSockets
     return urlsplit(origin).netloc == websocket.headers.get("host")
+
+
+def feeds_of(websocket: WebSocket) -> WorkspaceFeeds:
+    feeds: WorkspaceFeeds = websocket.app.state.feeds
+    return feeds
 
 
 def _present(services: Services, workspace_id: str) -> list[PresentUser]:
@@ -81,18 +84,10 @@ def _depart(services: Services, workspace_id: str, connection: str, user: User) 
     with services.db.write() as session:
         events.leave(session, connection)
     users = _present(services, workspace_id)
-    services.publish(workspace_id, "presence", user, PresenceChanged(users=users).model_dump())
-
-
-def _events_after(services: Services, workspace_id: str, last: int) -> list[EventMessage]:
-    with services.db.read() as session:
-        found = events.after(session, workspace_id, last)
-        return [
-            EventMessage(
-                id=e.id, kind=e.type, actor=actor, created_at=e.created_at, payload=e.payload
-            )
-            for e, actor in found
-        ]
+    try:
+        services.publish(workspace_id, "presence", user, PresenceChanged(users=users).model_dump())
+    except IntegrityError:  # the workspace was deleted meanwhile: no one is left to tell
+        log.info("workspace %s went before connection %s left it", workspace_id, connection)
 
 
 def _heartbeat(services: Services, connection: str) -> None:
@@ -110,24 +105,31 @@ class _Connection:
         self.sending = asyncio.Lock()
 
     async def send(self, message: Any) -> None:
-        async with self.sending:
-            await self.websocket.send_text(message.model_dump_json())
+        await self.send_text(message.model_dump_json())
 
-    async def forward_events(self, last: int, wake: asyncio.Event) -> None:
-        beat = asyncio.get_running_loop().time()
+    async def send_text(self, text: str) -> None:
+        async with self.sending:
+            await self.websocket.send_text(text)
+
+    async def forward_events(self, last: int, feed: WorkspaceFeed) -> None:
+        """Send every event after id ``last`` as it comes, from the workspace's feed (or
+        from the database, while this connection is further behind than the feed)."""
+        clock = asyncio.get_running_loop()
+        beat = clock.time()
         while True:
-            for message in await run_in_threadpool(
-                _events_after, self.services, self.workspace_id, last
-            ):
-                await self.send(message)
-                last = message.id
-            with contextlib.suppress(TimeoutError):
-                await asyncio.wait_for(wake.wait(), POLL_SECONDS)
-            wake.clear()
-            now = asyncio.get_running_loop().time()
-            if now - beat > HEARTBEAT_SECONDS:
+            found = feed.since(last)
+            if found is None:
+                found = await run_in_threadpool(
+                    events_after, self.services.db, self.workspace_id, last
+                )
+                last = max(last, feed.floor) if not found else last
+            for event in found:
+                await self.send_text(event.text)
+                last = event.id
+            await feed.news_after(last, max(0.0, beat + HEARTBEAT_SECONDS - clock.time()))
+            if clock.time() >= beat + HEARTBEAT_SECONDS:
                 await run_in_threadpool(_heartbeat, self.services, self.id)
-                beat = now
+                beat = clock.time()
 
     async def receive(self, role: Role) -> None:
         while True:
@@ -207,33 +209,31 @@ async def workspace_socket(
         await websocket.close(code=4404, reason="no such workspace")
         return
     connection = _Connection(websocket, services, workspace_id, caller)
-    wake = services.hub.subscribe(workspace_id)
     newest = await run_in_threadpool(_arrive, services, workspace_id, connection.id, caller.user)
     tasks: list[asyncio.Task[None]] = []
     try:
-        users = await run_in_threadpool(_present, services, workspace_id)
-        await connection.send(
-            HelloMessage(connection=connection.id, role=role, last_event=newest, users=users)
-        )
-        tasks = [
-            asyncio.create_task(
-                connection.forward_events(newest if after is None else after, wake)
-            ),
-            asyncio.create_task(connection.receive(role)),
-        ]
-        done, pending = await asyncio.wait(tasks, return_when=asyncio.FIRST_EXCEPTION)
-        for task in pending:
-            task.cancel()
-        for task in done:
-            error = task.exception()
-            if error is not None and not isinstance(error, WebSocketDisconnect):
-                raise error
+        async with feeds_of(websocket).joined(workspace_id, newest) as feed:
+            users = await run_in_threadpool(_present, services, workspace_id)
+            await connection.send(
+                HelloMessage(connection=connection.id, role=role, last_event=newest, users=users)
+            )
+            first = newest if after is None else after
+            tasks = [
+                asyncio.create_task(connection.forward_events(first, feed)),
+                asyncio.create_task(connection.receive(role)),
+            ]
+            done, pending = await asyncio.wait(tasks, return_when=asyncio.FIRST_EXCEPTION)
+            for task in pending:
+                task.cancel()
+            for task in done:
+                error = task.exception()
+                if error is not None and not isinstance(error, WebSocketDisconnect):
+                    raise error
     except WebSocketDisconnect:
         pass
     finally:
         for task in tasks:  # when this handler is cancelled (the server stops), they still run
             task.cancel()
-        services.hub.unsubscribe(workspace_id, wake)
         # Shielded: a cancelled handler must still leave the presence table and say so.
         with anyio.CancelScope(shield=True):
             await run_in_threadpool(_depart, services, workspace_id, connection.id, caller.user)
