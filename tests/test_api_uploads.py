@@ -6,6 +6,8 @@
   text format) by every route that reads them;
 - bodies sent without a Content-Length (chunked): cut off at the limit with a 413, on every
   route that reads a body (taken from the app's route table, so that none is forgotten);
+- bodies over 1 MiB, or of unknown size, from a caller who is not logged in: a 401 before
+  a byte is read;
 - a real ``vizmo serve`` with a low ``VIZMO_MAX_UPLOAD``: it answers an over-size chunked
   body before it has come, and its peak memory barely moves for bodies of many times the
   limit, zip bombs and absurd meshes.
@@ -38,6 +40,8 @@ from fastapi.testclient import TestClient
 from tests import api_support
 from tests.api_support import API, Api, error_of, files_of, make_app, scene_files, upload
 from tests.servers import Served, vizmo_serve
+from vizmo.api.auth import SESSION_COOKIE
+from vizmo.api.limits import ANONYMOUS_BODY
 from vizmo.api.settings import MIB
 from vizmo.client import VizmoClient
 
@@ -300,6 +304,28 @@ def test_every_route_that_reads_a_body_refuses_an_over_size_chunked_one(small: A
         body = error_of(response, 413)
         assert body["error"] == "too_large" and str(LIMIT) in body["message"], (path, body)
     assert files_of(admin, values["workspace_id"]) == {}, "nothing may be stored"
+
+
+def test_only_a_known_caller_may_send_a_large_body(tmp_path: Path, fast_passwords: None) -> None:
+    """The app reads a body before it looks at who sent it: over ANONYMOUS_BODY, or of
+    unknown size, the caller must be known first (a made-up session cookie is no one)."""
+    large = json.dumps({"username": "admin", "password": "x" * ANONYMOUS_BODY}).encode()
+    kind = {"Content-Type": "application/json"}
+    with Api(make_app(tmp_path / "data", None)) as api:
+        anonymous, admin = api.anonymous(), api.admin
+        made_up = TestClient(api.app, cookies={SESSION_COOKIE: "made-up"})
+        refusals = [
+            anonymous.post(f"{API}/auth/login", content=large, headers=kind),
+            anonymous.post(f"{API}/auth/login", content=iter([large]), headers=kind),  # chunked
+            made_up.post(f"{API}/auth/login", content=large, headers=kind),
+        ]
+        for refused in refusals:
+            body = error_of(refused, 401)
+            assert body["error"] == "not_authenticated" and str(ANONYMOUS_BODY) in body["message"]
+        small = anonymous.post(f"{API}/auth/login", json={"username": "admin", "password": "x"})
+        assert error_of(small, 401)["message"] == "wrong user name or password"
+        known = admin.post(f"{API}/auth/login", content=large, headers=kind)
+        assert "at most 1024 characters" in error_of(known, 422)["message"], "read, then refused"
 
 
 # ------------------------------------------------------------------------- a real server

@@ -126,7 +126,7 @@ def create_app(settings: Settings) -> FastAPI:
     app.include_router(text.router, prefix=API)
     app.include_router(ws.router)
     app.router.routes.extend(spa.routes(settings.frontend))
-    app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB)
+    app.add_middleware(BodyLimit, limit=settings.max_upload, slack=MIB, services=services)
     if "*" in settings.cors_origins:  # with credentials, Starlette would echo any origin
         raise ValueError("VIZMO_CORS_ORIGINS names origins; '*' is not one")
     if settings.cors_origins:  # otherwise no cross-origin page may read an answer

@@ -1,16 +1,27 @@
 """Upload size limits: a request that declares too large a body is refused before it is
 read, a body without a Content-Length (chunked) is refused as soon as it has come past the
 limit, whichever route reads it, and every part is read with a bound (a missing or lying
-Content-Length gains nothing)."""
+Content-Length gains nothing). Only a caller who is logged in may send more than
+:data:`ANONYMOUS_BODY`."""
 
 from __future__ import annotations
 
 from fastapi import Request, UploadFile
 from fastapi.responses import JSONResponse
+from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
+from starlette.requests import HTTPConnection
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from .auth import identify
 from .problems import ApiError, body
+from .services import Services
+
+ANONYMOUS_BODY = 1024 * 1024
+"""Bytes of body a caller who is not logged in may send (a login, a route on a public
+campus: a few hundred). A larger body, or one of unknown size, is read only once the caller
+is known, since the app reads a request's body before it looks at who sent it: anyone could
+otherwise make it parse half a gigabyte of JSON."""
 
 
 def too_large(limit: int) -> ApiError:
@@ -40,20 +51,34 @@ class BodyLimit:
     """ASGI middleware: 413 for a request whose Content-Length exceeds the limit (with some
     room for multipart framing), and for one whose body, however sent, grows past it: the
     body stops being read there, so a chunked body is never buffered (or spooled to disk)
-    beyond the limit."""
+    beyond the limit. 401 for a body over :data:`ANONYMOUS_BODY` (or of unknown size) from a
+    caller who is not logged in."""
 
-    def __init__(self, app: ASGIApp, limit: int, slack: int) -> None:
-        self.app, self.limit, self.slack = app, limit, slack
+    def __init__(self, app: ASGIApp, limit: int, slack: int, services: Services) -> None:
+        self.app, self.limit, self.slack, self.services = app, limit, slack, services
+
+    def _known(self, scope: Scope) -> bool:
+        return identify(self.services, HTTPConnection(scope)) is not None
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         bound = self.limit + self.slack
-        declared = dict(scope["headers"]).get(b"content-length")
-        if declared is not None and declared.isdigit() and int(declared) > bound:
-            error = too_large(self.limit)
-            response = JSONResponse(body(error.error, error.message), status_code=413)
+        headers = dict(scope["headers"])
+        declared = headers.get(b"content-length")
+        size = int(declared) if declared is not None and declared.isdigit() else 0
+        unknown = b"chunked" in headers.get(b"transfer-encoding", b"").lower()
+        refused: ApiError | None = None
+        if size > bound:
+            refused = too_large(self.limit)
+        elif (unknown or size > ANONYMOUS_BODY) and not await run_in_threadpool(self._known, scope):
+            message = f"log in or send an API token to send over {ANONYMOUS_BODY} bytes"
+            refused = ApiError(401, "not_authenticated", message)
+        if refused is not None:
+            response = JSONResponse(
+                body(refused.error, refused.message), status_code=refused.status
+            )
             await response(scope, receive, send)
             return
         received = 0
