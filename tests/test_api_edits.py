@@ -6,9 +6,11 @@ read back, and a stale save refused with 409 and saved under another name instea
 from __future__ import annotations
 
 import json
+import threading
 from pathlib import Path
 from typing import Any
 
+import pytest
 from fastapi.testclient import TestClient
 
 from tests import api_support
@@ -24,6 +26,7 @@ from tests.api_support import (
     scene_files,
     upload,
 )
+from vizmo.api.routes import files as file_routes
 from vizmo.formats import roadmap as roadmap_format
 from vizmo.model import Environment
 from vizmo.scene import decode_roadmap_configs
@@ -167,6 +170,36 @@ def test_saving_writes_a_new_revision_that_reads_back_with_the_edit(
     again = error_of(client.post(f"{API}/workspaces/{workspace}/edits/save", json=body), 409)
     assert again["error"] == "conflict"
     assert again["detail"] == {"path": "narrow.map", "current_revision": 2}, "the one to name"
+
+
+def test_an_edit_racing_a_save_comes_after_the_saves_announcement(
+    started: tuple[Api, TestClient, str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An edit sent while a save is being announced waits for it: in the log, no edit of
+    the new revision comes before the event that tells of that revision."""
+    _api, client, workspace = started
+    _edit(client, workspace, "narrow.map", {"op": "put_nodes", "configs": [[0.0, 3.0, 0, 0, 0, 0]]})
+    racing: list[threading.Thread] = []
+    original = file_routes.announce
+
+    def announce_slowly(*args: Any) -> None:
+        edit = {"op": "put_nodes", "configs": [[0.0, 2.0, 0, 0, 0, 0]]}
+        racing.append(threading.Thread(target=_edit, args=(client, workspace, "narrow.map", edit)))
+        racing[0].start()
+        racing[0].join(0.5)  # blocked until the announcement is made
+        original(*args)
+
+    monkeypatch.setattr(file_routes, "announce", announce_slowly)
+    body = {"path": "narrow.map", "env": "narrow.env", "revision": 1}
+    saved = client.post(f"{API}/workspaces/{workspace}/edits/save", json=body)
+    assert saved.status_code == 200, saved.text
+    racing[0].join(10)
+    log = client.get(f"{API}/workspaces/{workspace}/events").json()
+    kinds = [event["type"] for event in log if event["type"] in ("files_changed", "scene_edit")]
+    assert kinds[-2:] == ["files_changed", "scene_edit"], kinds
+    assert {"path": "narrow.map", "revision": 2, "edits": 1, "stale": False} in _scene(
+        client, workspace
+    )["states"]
 
 
 def test_a_stale_draft_gets_409_and_is_saved_under_another_name(

@@ -26,6 +26,7 @@ from typing import Literal, TypeVar
 
 import numpy as np
 from pydantic import BaseModel, Field, ValidationError
+from sqlalchemy.orm import Session
 
 from vizmo.api import workspace_files as loaded
 from vizmo.api.problems import ApiError
@@ -552,10 +553,16 @@ def _text(value: Value, kind: FileKind, env: Environment | None, own: bool) -> s
 
 
 def save(
-    services: Services, workspace_id: str, user: User, body: SaveRequest
+    services: Services,
+    workspace_id: str,
+    user: User,
+    body: SaveRequest,
+    announce: Callable[[Session, files.RevisionInfo], None],
 ) -> files.RevisionInfo:
     """Write a file's draft (or, without one, the file again, in the chosen variant) as a new
-    revision of it or of ``save_as``; the draft is then gone (its edits are the file's)."""
+    revision of it or of ``save_as``; the draft is then gone (its edits are the file's).
+    ``announce`` tells of the revision in the transaction that makes it, so that no edit of
+    the new revision is in the event log before the event that announces it."""
     store = _drafts(services)
     name = workspace_path(body.path)
     target = workspace_path(body.save_as) if body.save_as is not None else name
@@ -591,6 +598,7 @@ def save(
                 author=user,
                 message=body.message or ("save edits" if held is not None else "save"),
             )
+            announce(session, info)
         # The edits are the file's now (a save of chosen components leaves them to the map).
         dropped = body.components is None and (workspace_id, name) in store.items
         if dropped:

@@ -6,13 +6,15 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Query
+from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from vizmo.api import drafts
 from vizmo.api.auth import EditorDep, ViewerDep
-from vizmo.api.messages import ChangedFile, FilesChanged
+from vizmo.api.routes import files as file_routes
 from vizmo.api.schemas import FileOut
 from vizmo.api.services import Services, get_services
+from vizmo.store.files import RevisionInfo
 
 router = APIRouter(prefix="/workspaces/{workspace_id}", tags=["edits"])
 ServicesDep = Annotated[Services, Depends(get_services)]
@@ -38,12 +40,12 @@ def get_states(
 
 @router.post("/edits/save", summary="Save a file's unsaved edits as its next revision (409: stale)")
 async def save_edits(body: drafts.SaveRequest, access: EditorDep, services: ServicesDep) -> FileOut:
+    def announced(session: Session, info: RevisionInfo) -> None:
+        file_routes.announce(session, access, [info], info.message)
+
     def save() -> FileOut:
-        info = drafts.save(services, access.workspace.id, access.user, body)
-        changed = FilesChanged(
-            files=[ChangedFile(path=info.path, revision=info.number)], message=info.message
-        )
-        services.publish(access.workspace.id, "files_changed", access.user, changed.model_dump())
+        info = drafts.save(services, access.workspace.id, access.user, body, announced)
+        services.hub.notify(access.workspace.id)
         return FileOut.of(info)
 
     return await run_in_threadpool(save)

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import mimetypes
 import re
+from collections.abc import Callable
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Form, Header, Query, Request, Response, UploadFile
 from fastapi import File as FormFile
+from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from vizmo.api.auth import Access, EditorDep, ViewerDep
@@ -17,7 +19,7 @@ from vizmo.api.messages import ChangedFile, FilesChanged
 from vizmo.api.problems import ApiError
 from vizmo.api.schemas import FileOut, RestoreRequest
 from vizmo.api.services import Services, get_services
-from vizmo.store import archive, files
+from vizmo.store import archive, events, files
 from vizmo.store.errors import InvalidInputError
 from vizmo.store.files import RevisionInfo
 from vizmo.store.names import workspace_path
@@ -27,14 +29,29 @@ ServicesDep = Annotated[Services, Depends(get_services)]
 ETAG = re.compile(r'^\s*(?:W/)?"?(\d+)"?\s*$')
 
 
-def _announce(
-    services: Services, access: Access, changed: list[RevisionInfo], message: str
-) -> None:
+def announce(session: Session, access: Access, changed: list[RevisionInfo], message: str) -> None:
+    """Tell the workspace of new revisions (a ``files_changed`` event), in the transaction
+    that makes them: no one can read a revision (and edit it, say) before it is announced,
+    and none is made without its event."""
     payload = FilesChanged(
         files=[ChangedFile(path=i.path, revision=i.number, deleted=i.deleted) for i in changed],
         message=message,
     )
-    services.publish(access.workspace.id, "files_changed", access.user, payload.model_dump())
+    events.append(session, access.workspace.id, "files_changed", access.user, payload.model_dump())
+
+
+def _changed(
+    services: Services,
+    access: Access,
+    change: Callable[[Session], list[RevisionInfo]],
+    message: str | None = None,
+) -> list[RevisionInfo]:
+    """Make some revisions and announce them (with ``message``, or the first one's own)."""
+    with services.db.write() as session:
+        changed = change(session)
+        announce(session, access, changed, changed[0].message if message is None else message)
+    services.hub.notify(access.workspace.id)
+    return changed
 
 
 def base_revision(if_match: str | None, if_none_match: str | None) -> int:
@@ -107,8 +124,9 @@ def upload_files(
     message: Annotated[str, Form(max_length=1000)] = "",
 ) -> list[FileOut]:
     entries = _upload_entries(uploads, folder, unpack, services.settings.max_upload)
-    with services.db.write() as session:
-        saved = [
+
+    def save(session: Session) -> list[RevisionInfo]:
+        return [
             files.save(
                 session,
                 services.blobs,
@@ -121,8 +139,8 @@ def upload_files(
             )
             for path, data in entries
         ]
-    _announce(services, access, saved, message or "upload")
-    return [FileOut.of(info) for info in saved]
+
+    return [FileOut.of(info) for info in _changed(services, access, save, message or "upload")]
 
 
 @router.get(
@@ -163,22 +181,20 @@ async def save_file(
     base = base_revision(if_match, if_none_match)
     content = await read_body(request, services.settings.max_upload)
 
-    def save() -> RevisionInfo:
-        with services.db.write() as session:
-            info = files.save(
-                session,
-                services.blobs,
-                access.workspace.id,
-                path,
-                content,
-                base=base,
-                author=access.user,
-                message=message,
-            )
-        _announce(services, access, [info], message)
-        return info
+    def save(session: Session) -> list[RevisionInfo]:
+        info = files.save(
+            session,
+            services.blobs,
+            access.workspace.id,
+            path,
+            content,
+            base=base,
+            author=access.user,
+            message=message,
+        )
+        return [info]
 
-    info = await run_in_threadpool(save)
+    [info] = await run_in_threadpool(_changed, services, access, save, message)
     response.headers["ETag"] = f'"{info.number}"'
     response.status_code = 201 if base == 0 else 200
     return FileOut.of(info)
@@ -191,9 +207,10 @@ def delete_file(
     services: ServicesDep,
     base: OptionalBase,
 ) -> FileOut:
-    with services.db.write() as session:
-        info = files.delete(session, access.workspace.id, path, base=base, author=access.user)
-    _announce(services, access, [info], "delete")
+    def delete(session: Session) -> list[RevisionInfo]:
+        return [files.delete(session, access.workspace.id, path, base=base, author=access.user)]
+
+    [info] = _changed(services, access, delete, "delete")
     return FileOut.of(info)
 
 
@@ -211,9 +228,11 @@ def restore_file(
     services: ServicesDep,
     base: OptionalBase,
 ) -> FileOut:
-    with services.db.write() as session:
-        info = files.restore(
+    def restore(session: Session) -> list[RevisionInfo]:
+        restored = files.restore(
             session, access.workspace.id, path, body.revision, base=base, author=access.user
         )
-    _announce(services, access, [info], info.message)
+        return [restored]
+
+    [info] = _changed(services, access, restore)
     return FileOut.of(info)
