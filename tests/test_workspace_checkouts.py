@@ -53,11 +53,28 @@ def test_an_environment_is_read_again_only_when_one_of_its_files_changes(
     _save(client, workspace, 1)
     later = checkout(services, workspace)
     kept = environment(services, later, "narrow.env")
-    assert kept.world is world, "another file changed: the same parse and collision world"
-    assert kept.environment.folder is not None
-    assert os.path.commonpath([kept.environment.folder, later.folder]) == str(later.folder)
-    assert kept.environment == first.environment
+    assert kept is first, "another file changed: the same parse and collision world"
     changed = upload(client, workspace, {"plate.g": later.local("plate.g").read_bytes() + b"\n"})
     assert changed.status_code == 201, changed.text
     again = environment(services, checkout(services, workspace), "narrow.env")
     assert again.world is not world and again.sources["plate.g"] != first.sources["plate.g"]
+
+
+def test_the_files_a_robot_file_reads_are_its_sources(
+    started: tuple[Api, TestClient, str],
+) -> None:
+    """A URDF loads its scaled meshes while it is parsed, under names of its own: the files
+    it read are still what its parse depends on."""
+    app, client, workspace = started
+    urdf = """<robot name="r"><link name="base"><visual><geometry>
+    <mesh filename="meshes/plate.g" scale="0.5 0.5 0.5"/></geometry></visual></link></robot>
+    """
+    mesh = checkout(app.app.state.services, workspace).local("plate.g").read_bytes()
+    answer = upload(client, workspace, {"r.urdf": urdf.encode(), "meshes/plate.g": mesh})
+    assert answer.status_code == 201, answer.text
+    services = app.app.state.services
+    read = environment(services, checkout(services, workspace), "r.urdf")
+    assert set(read.sources) == {"r.urdf", "meshes/plate.g"}
+    changed = upload(client, workspace, {"meshes/plate.g": mesh + b"\n"})
+    assert changed.status_code == 201, changed.text
+    assert environment(services, checkout(services, workspace), "r.urdf") is not read

@@ -7,11 +7,10 @@ then only the computation, and a save of one file keeps what other files made.""
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import math
 import os
-import posixpath
+import secrets
 import shutil
 import tempfile
 import threading
@@ -25,8 +24,9 @@ from typing import Any, TypeVar
 from vizmo.collision import CollisionWorld
 from vizmo.errors import FormatError
 from vizmo.formats import env as env_format
+from vizmo.formats import opened
 from vizmo.formats import query as query_format
-from vizmo.formats.registry import extension, read_environment, read_path, read_roadmap
+from vizmo.formats.registry import read_environment, read_path, read_roadmap
 from vizmo.model import Environment, QuerySet, Roadmap
 from vizmo.model import Path as RobotPath
 from vizmo.store import files
@@ -44,9 +44,6 @@ CHECKOUT_GRACE = 120.0
 """Seconds a checkout is kept after its last use: a request that took one reads its files
 for a while after (under many saves, a checkout went before the request that took it had
 read its files: a 500, or a 422 blaming a file that is there)."""
-OWN_FOLDER_KINDS = (".xml", ".robot")
-"""Environment files whose readers may read any file of their folder (XML problems name
-robot files, robot files name meshes by package paths)."""
 
 
 @dataclass(frozen=True)
@@ -86,11 +83,13 @@ class _World:
 class LoadedEnvironment:
     path: str
     environment: Environment
+    """Its ``folder`` is where it was read from; it may be gone (the meshes are loaded)."""
     sources: dict[str, str] = field(default_factory=dict)
-    """Workspace path -> blob of each file it was read from: itself and its meshes."""
-    root: Path | None = None
-    """The checkout folder those files are in (``environment.folder`` is inside it)."""
+    """Workspace path -> blob of each file read for it: itself, its meshes, the robot and
+    environment files it names; none for an environment made in memory (a draft)."""
     shared: _World = field(default_factory=_World)
+    made: str = field(default_factory=lambda: secrets.token_hex(8))
+    """Tells apart environments made in memory, which have no sources."""
 
     @property
     def lock(self) -> threading.Lock:
@@ -104,23 +103,13 @@ class LoadedEnvironment:
 
     @property
     def version(self) -> str:
-        """A fingerprint of its files' revisions."""
-        return _fingerprint(self.sources)
+        """A fingerprint of its files' revisions (of itself, if made in memory): what a value
+        made with it depends on."""
+        return _fingerprint(self.sources) if self.sources else self.made
 
     def fresh_in(self, found: Checkout) -> bool:
         """Whether the checkout has the revisions of every file it was read from."""
         return all(found.heads.get(path) == blob for path, blob in self.sources.items())
-
-    def moved_to(self, found: Checkout) -> LoadedEnvironment:
-        """The same environment, its folder in another checkout of the same files (the one
-        it was read from goes in time)."""
-        if self.root is None or self.root == found.folder:
-            return self
-        folder = self.environment.folder
-        if folder is not None:
-            folder = os.path.join(found.folder, os.path.relpath(folder, self.root))
-        moved = self.environment.model_copy(update={"folder": folder})
-        return dataclasses.replace(self, environment=moved, root=found.folder)
 
 
 class _Lru:
@@ -239,21 +228,11 @@ def contained_geometry(environment: Environment, root: Path) -> None:
     env_format.load_geometry(environment)
 
 
-def source_files(found: Checkout, path: str, environment: Environment) -> list[str]:
-    """The workspace files an environment read from the checkout has read: itself, its
-    meshes (as its reader resolves them: relative to its folder), and for the kinds that
-    may read any file of their folder, their folder's files."""
-    folder = Path(environment.folder or found.local(path).parent)
-    names: dict[str, None] = {path: None}
-    for mesh in env_format.mesh_names(environment):
-        target = os.path.relpath(os.path.normpath(folder / mesh), found.folder)
-        names[target.replace(os.sep, "/")] = None
-    if extension(path) in OWN_FOLDER_KINDS:
-        prefix = posixpath.dirname(path)
-        names.update(
-            dict.fromkeys(p for p in found.heads if not prefix or p.startswith(prefix + "/"))
-        )
-    return [name for name in names if name in found.heads]
+def _sources(found: Checkout, read: list[str]) -> dict[str, str]:
+    """The workspace files (path -> blob) among files read from the checkout."""
+    root = os.path.abspath(found.folder)
+    paths = (os.path.relpath(path, root).replace(os.sep, "/") for path in read)
+    return {path: found.heads[path] for path in paths if path in found.heads}
 
 
 def environment(services: Services, found: Checkout, path: str) -> LoadedEnvironment:
@@ -263,16 +242,17 @@ def environment(services: Services, found: Checkout, path: str) -> LoadedEnviron
     cache = _cache(services)
     held: LoadedEnvironment | None = cache.peek(key)
     if held is not None and held.fresh_in(found):
-        return held if held.root == found.folder else cache.put(key, held.moved_to(found))
+        return held
 
     def read(local: Path) -> Environment:
         environment = read_environment(local, load_geometry=False)
         contained_geometry(environment, found.folder)
         return environment
 
-    environment = _read(found, name, read)
-    sources = {p: found.heads[p] for p in source_files(found, name, environment)}
-    return cache.put(key, LoadedEnvironment(name, environment, sources, found.folder))
+    with opened.recording() as read_files:
+        environment = _read(found, name, read)
+    sources = {name: found.heads[name], **_sources(found, read_files)}
+    return cache.put(key, LoadedEnvironment(name, environment, sources))
 
 
 def _file_key(kind: str, found: Checkout, env: LoadedEnvironment, name: str) -> tuple[Any, ...]:

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from vizmo.errors import FormatError
-from vizmo.formats import byu
+from vizmo.formats import byu, opened
 from vizmo.formats.textio import write_bytes_atomic
 from vizmo.model.arrays import FloatArray, IntArray
 from vizmo.model.geometry import Mesh
@@ -41,6 +41,7 @@ def load_mesh(path: str | os.PathLike[str]) -> Mesh:
     name = os.fspath(path)
     if "\0" in name:
         raise FormatError("a file name cannot hold a NUL character", file=name.replace("\0", "?"))
+    opened.note(name)
     suffix = Path(name).suffix.lower()
     if suffix == ".g":
         return byu.read(name)
@@ -98,19 +99,18 @@ def _check(name: str, vertices: FloatArray, faces: IntArray) -> None:
 
 def _first_non_finite(name: str) -> tuple[int | None, str | None]:
     """The line and word of a text file's first number that is not finite (nan, inf,
-    1e999); (None, None) in a binary file, which has no lines."""
+    1e999), read a line at a time; (None, None) in a binary file, which has no lines."""
     with open(name, "rb") as file:
-        data = file.read()
-    if b"\0" in data:
-        return None, None
-    for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), start=1):
-        for word in line.split():
-            try:
-                value = float(word)
-            except ValueError:
-                continue
-            if not math.isfinite(value):
-                return number, word
+        for number, line in enumerate(file, start=1):
+            if b"\0" in line:
+                return None, None
+            for word in line.decode("utf-8", "replace").split():
+                try:
+                    value = float(word)
+                except ValueError:
+                    continue
+                if not math.isfinite(value):
+                    return number, word
     return None, None
 
 

@@ -9,6 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from vizmo.errors import FormatError
+from vizmo.formats import opened
 
 MAX_TEXT_BYTES = 2 * 1024**3
 
@@ -29,6 +30,7 @@ def decode(data: bytes, file: str | None = None) -> str:
 @contextmanager
 def reading(name: str) -> Iterator[None]:
     """Reading file ``name``: an OSError becomes the FormatError that names the file."""
+    opened.note(name)
     try:
         yield
     except IsADirectoryError:

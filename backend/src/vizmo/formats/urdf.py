@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from vizmo.errors import FormatError
 from vizmo.formats import env as env_format
+from vizmo.formats import opened
 from vizmo.formats.mesh import load_mesh
 from vizmo.kinematics.rotations import axis_angle_to_matrix, matrix_to_euler
 from vizmo.model.arrays import FloatArray
@@ -74,6 +75,7 @@ class _Source:
 
         self.file = path
         self.folder = os.path.dirname(os.path.abspath(path))
+        opened.note(path)
         try:
             if os.path.getsize(path) > _MAX_BYTES:
                 raise FormatError("file too large for a URDF", file=path)

@@ -70,8 +70,6 @@ _ENDINGS = {
     Ending.FAILED: JobState.FAILED,
     Ending.CANCELLED: JobState.CANCELLED,
 }
-"""Environments that name other files than meshes (robot files, environments): these take
-every file of their folder along."""
 
 
 def make_runner(settings: Settings) -> Runner:
@@ -249,8 +247,7 @@ class JobManager:
                 raise invalid(
                     f"no query {query_index} in {query.path}: it has {len(queries.queries)}"
                 )
-        # The files it was read from: its meshes, and for XML problems and robot files, their
-        # folder's files.
+        # The other files read for it: its meshes, the robot and environment files it names.
         meshes = [heads[p] for p in environment.sources if p != environment.path and p in heads]
         return _Inputs(env, query, start_map, meshes)
 
