@@ -16,7 +16,8 @@ A failure (exit 1), with the input saved under ``--failures``:
 - any exception but a FormatError that names its file (a crash);
 - an input read in over 1 s (timed again twice, untraced; the quickest counts; tracemalloc
   on, so the bound is a little stricter than it says), or still running after 10 s (a hang,
-  interrupted);
+  interrupted; one stuck in C code, where no signal reaches Python, ends its worker after
+  30 s, with the stacks written to ``--failures``, and the run fails naming the chunk);
 - an input that allocated over 256 MiB at once (tracemalloc's peak: Python's and numpy's
   memory, touched or not), or took the worker's peak resident memory (lxml's too) over
   256 MiB above what it held after reading the valid samples: a lying header that allocated
@@ -30,6 +31,7 @@ A failure (exit 1), with the input saved under ``--failures``:
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import functools
 import logging
 import math
@@ -45,6 +47,8 @@ import traceback
 import tracemalloc
 import warnings
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import CodeType, FrameType
@@ -62,6 +66,8 @@ SLOW = 1.0
 """Seconds an input may take."""
 HANG = 10.0
 """Seconds after which an input is interrupted."""
+STUCK = 3 * HANG
+"""Seconds after which a worker whose input no signal interrupts (stuck in C code) ends."""
 MEMORY = 256 * 1024**2
 """Bytes an input may allocate at once, or add to the peak resident memory."""
 ADDRESS_SPACE = 1024**3
@@ -156,20 +162,24 @@ def _on_alarm(signum: int, frame: FrameType | None) -> None:
 
 def _outcome(read: Callable[[Path], object], path: Path) -> str:
     """``read``, ``refused`` or what went wrong."""
-    signal.setitimer(signal.ITIMER_REAL, HANG)
+    refusal: FormatError | None = None
     try:
-        read(path)
-        return "read"
-    except FormatError as error:
-        if error.file is None or not str(error).startswith(error.file):
-            return f"a FormatError that does not name its file: {error!r}"
-        return "refused"
-    except Hang:
+        signal.setitimer(signal.ITIMER_REAL, HANG)
+        try:
+            read(path)
+        except FormatError as error:
+            refusal = error
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+    except Hang:  # however late the alarm came
         return f"still running after {HANG:.0f} s"
     except Exception as error:
         return "".join(traceback.format_exception(error, limit=-3)).strip()
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
+    if refusal is None:
+        return "read"
+    if refusal.file is None or not str(refusal).startswith(refusal.file):
+        return f"a FormatError that does not name its file: {refusal!r}"
+    return "refused"
 
 
 def _untraced_seconds(read: Callable[[Path], object], path: Path) -> float:
@@ -200,6 +210,8 @@ def run_chunk(task: Task) -> Chunk:
     logging.disable(logging.CRITICAL)  # trimesh logs the errors it meets, which are expected
     warnings.simplefilter("ignore", RuntimeWarning)  # and numpy warns of hostile numbers
     signal.signal(signal.SIGALRM, _on_alarm)
+    failures.mkdir(parents=True, exist_ok=True)
+    stacks = (failures / f"{name[1:]}-{seed}-stuck.txt").open("w")
     chunk = Chunk(name)
     with tempfile.TemporaryDirectory(prefix="vizmo-fuzz-", dir=SCRATCH) as folder:
         target: Target = next(t for t in reader_targets(Path(folder)) if t.format == name)
@@ -225,6 +237,7 @@ def run_chunk(task: Task) -> Chunk:
             traced = number % trace_every == 0
             tracemalloc.reset_peak()
             held = tracemalloc.get_traced_memory()[0]
+            faulthandler.dump_traceback_later(STUCK, exit=True, file=stacks)
             start = time.perf_counter()
             if traced:
                 outcome, new = tracer.run(functools.partial(_outcome, target.read, mutant))
@@ -233,6 +246,7 @@ def run_chunk(task: Task) -> Chunk:
             else:
                 outcome = _outcome(target.read, mutant)
             seconds = time.perf_counter() - start
+            faulthandler.cancel_dump_traceback_later()
             allocated = tracemalloc.get_traced_memory()[1] - held
             if seconds > SLOW:  # traced, or a busy moment: timed again, untraced
                 seconds = _untraced_seconds(target.read, mutant)
@@ -257,13 +271,16 @@ def run_chunk(task: Task) -> Chunk:
             elif outcome == "refused":
                 chunk.refused += 1
             else:
-                saved = failures / f"{name[1:]}-{seed}-{number}-{sample.name}"
+                where = f"input {number} (a mutant of {sample.name})"
                 if len(chunk.failures) < SAVED:
-                    failures.mkdir(parents=True, exist_ok=True)
+                    saved = failures / f"{name[1:]}-{seed}-{number}-{sample.name}"
                     saved.write_bytes(data)
-                chunk.failures.append(f"{saved} (a mutant of {sample.name}): {outcome}")
+                    where = str(saved)
+                chunk.failures.append(f"{where}: {outcome}")
         chunk.corpus = len(corpus) - seeds
         chunk.arcs = len(tracer.arcs)
+    stacks.close()
+    os.unlink(stacks.name)  # no worker got stuck
     chunk.seconds = time.process_time() - began
     return chunk
 
@@ -336,9 +353,20 @@ def main() -> int:
     )
     began = time.perf_counter()
     done: dict[str, list[Chunk]] = {name: [] for name in chosen}
-    context = multiprocessing.get_context("fork")
-    with context.Pool(args.workers, maxtasksperchild=1) as pool:
-        for chunk in pool.imap_unordered(run_chunk, tasks):
+    context = multiprocessing.get_context("forkserver")  # fork cannot renew its workers
+    pool = ProcessPoolExecutor(args.workers, mp_context=context, max_tasks_per_child=1)
+    with pool:
+        running = {pool.submit(run_chunk, task): task for task in tasks}
+        for future in as_completed(running):
+            try:
+                chunk = future.result()
+            except BrokenProcessPool:  # a worker ended: stuck in C code (or killed)
+                name, _count, seed = running[future][:3]
+                print(
+                    f"a worker ended reading {name} (seed {seed}): see {args.failures}/*stuck.txt"
+                )
+                pool.shutdown(cancel_futures=True)
+                return 1
             done[chunk.format].append(chunk)
             print(
                 f"{chunk.format:9s} {chunk.inputs:7,d} inputs, {chunk.seconds:4.0f} s of CPU, "

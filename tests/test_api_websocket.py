@@ -4,8 +4,9 @@ Every receive is bounded (api_support.receive), so a missing message fails, neve
 
 from __future__ import annotations
 
+import asyncio
 import logging
-from typing import Any
+from typing import Any, cast
 
 import pytest
 
@@ -22,6 +23,7 @@ from tests.api_support import (
 from vizmo.api import feeds
 from vizmo.formats import env as env_format
 from vizmo.model import Environment
+from vizmo.store.database import Database
 
 database_url = api_support.database_url
 fast_passwords = api_support.fast_passwords
@@ -131,12 +133,14 @@ def test_reconnect_replays_what_was_missed(room) -> None:
         assert fresh["id"] > hello["last_event"]
 
 
+@pytest.mark.parametrize("bound", [("WINDOW", 2), ("WINDOW_BYTES", 1000)], ids=str)
 def test_a_socket_further_behind_than_the_shared_window_misses_nothing(
-    room, monkeypatch: pytest.MonkeyPatch
+    room, monkeypatch: pytest.MonkeyPatch, bound: tuple[str, int]
 ) -> None:
-    """The workspace's connections share one feed of its latest events (vizmo.api.feeds);
-    one that reconnects from further back reads its way up from the database."""
-    monkeypatch.setattr(feeds, "WINDOW", 2)
+    """The workspace's connections share one feed of its latest events (vizmo.api.feeds),
+    a window bounded in events and in size; one that reconnects from further back reads
+    its way up from the database."""
+    monkeypatch.setattr(feeds, *bound)
     workspace, alice, bob = room
     url = f"/ws/workspaces/{workspace}"
     names = [f"{n}.txt" for n in range(5)]
@@ -156,6 +160,20 @@ def test_a_socket_further_behind_than_the_shared_window_misses_nothing(
             assert upload(bob, workspace, {"late.txt": b"y"}).status_code == 201
             late = [receive_until(s, is_event("files_changed"))[0] for s in (watching, behind)]
             assert late[0] == late[1] and late[0]["id"] > arrival["id"]
+
+
+def test_the_shared_window_is_bounded_in_events_and_in_size(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(feeds, "WINDOW_BYTES", 100)
+    feed = feeds.WorkspaceFeed(cast(Database, None), "w", 0, asyncio.Event())
+    feed._add([feeds.FedEvent(n, "x" * 30) for n in range(1, 11)])
+    assert [e.id for e in feed.recent] == [8, 9, 10] and (feed.size, feed.floor) == (90, 7)
+    assert feed.since(6) is None, "dropped: read them from the database"
+    assert [e.id for e in feed.since(8) or []] == [9, 10]
+    monkeypatch.setattr(feeds, "WINDOW", 2)
+    feed._add([feeds.FedEvent(11, "y")])
+    assert [e.id for e in feed.recent] == [10, 11] and (feed.size, feed.floor) == (31, 9)
 
 
 def test_a_socket_open_on_a_workspace_deleted_meanwhile_closes_quietly(

@@ -32,7 +32,9 @@ log = logging.getLogger(__name__)
 POLL_SECONDS = 1.0
 """How often a feed looks for events written by other processes."""
 WINDOW = 1000
-"""Events a feed keeps for its connections."""
+"""Events a feed keeps for its connections, at most."""
+WINDOW_BYTES = 32 * 1024 * 1024
+"""Characters of events a feed keeps, at most (a scene edit may be megabytes)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,8 @@ class WorkspaceFeed:
         self.db, self.workspace_id, self.wake = db, workspace_id, wake
         self.floor = self.latest = after
         self.recent: list[FedEvent] = []
+        self.size = 0
+        """Characters in ``recent``."""
         self._news = asyncio.Event()
         self.members = 0
 
@@ -89,9 +93,15 @@ class WorkspaceFeed:
 
     def _add(self, found: list[FedEvent]) -> None:
         self.recent.extend(found)
+        self.size += sum(len(event.text) for event in found)
         self.latest = found[-1].id
-        if len(self.recent) > WINDOW:
-            dropped = len(self.recent) - WINDOW
+        dropped = 0
+        while dropped < len(self.recent) and (
+            len(self.recent) - dropped > WINDOW or self.size > WINDOW_BYTES
+        ):
+            self.size -= len(self.recent[dropped].text)
+            dropped += 1
+        if dropped:
             self.floor = self.recent[dropped - 1].id
             del self.recent[:dropped]
         news, self._news = self._news, asyncio.Event()

@@ -25,7 +25,7 @@ from starlette.concurrency import run_in_threadpool
 from vizmo.errors import FormatError
 from vizmo.store import events
 from vizmo.store.errors import StoreError
-from vizmo.store.tables import Role, User
+from vizmo.store.tables import Role, User, Workspace
 
 from . import drafts
 from .auth import Caller, check_access, identify
@@ -86,7 +86,11 @@ def _depart(services: Services, workspace_id: str, connection: str, user: User) 
     users = _present(services, workspace_id)
     try:
         services.publish(workspace_id, "presence", user, PresenceChanged(users=users).model_dump())
-    except IntegrityError:  # the workspace was deleted meanwhile: no one is left to tell
+    except IntegrityError:
+        with services.db.read() as session:
+            if session.get(Workspace, workspace_id) is not None:
+                raise
+        # The workspace was deleted meanwhile: no one is left to tell.
         log.info("workspace %s went before connection %s left it", workspace_id, connection)
 
 

@@ -156,7 +156,7 @@ def run_task(
     outcome as JSON."""
     link = _TaskLink(redis_client(redis_url), job_id)
     try:
-        link.begin()
+        link.beat()
         if link.cancelled():
             outcome = Outcome(ending=Ending.CANCELLED, error="cancelled before it started")
             return outcome.model_dump_json()
@@ -208,8 +208,9 @@ class _TaskLink:
             self.away = False
         return True
 
-    def begin(self) -> None:
-        """Swap the job's queued mark for its alive key."""
+    def beat(self) -> None:
+        """Renew the job's alive key, and drop its queued mark: every time, as the first
+        try may not have reached Redis (a mark left over would hide the job's loss)."""
 
         def swap() -> None:
             pipeline = self.client.pipeline(transaction=True)
@@ -217,12 +218,8 @@ class _TaskLink:
             pipeline.set(alive_key(self.job_id), b"1", px=int(ALIVE_TTL * 1000))
             pipeline.execute()
 
+        self.beaten = time.monotonic()
         self._call(swap)
-        self.beaten = time.monotonic()
-
-    def beat(self) -> None:
-        self.beaten = time.monotonic()
-        self._call(lambda: self.client.set(alive_key(self.job_id), b"1", px=int(ALIVE_TTL * 1000)))
 
     def cancelled(self) -> bool:
         """Whether the job is cancelled (looked at every :data:`CANCEL_POLL` s; the alive

@@ -220,6 +220,10 @@ class Renderer:
             raise RendererUnavailableError(
                 f"the render page did not open: {error.message}"
             ) from None
+        except asyncio.CancelledError:  # the picture timed out (or the browser died) meanwhile
+            if page is not None:
+                await _closed(page)
+            raise
         return page
 
     async def _shutdown(self) -> None:
