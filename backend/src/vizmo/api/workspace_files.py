@@ -18,6 +18,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -70,16 +71,6 @@ class Checkout:
 
 
 @dataclass
-class _World:
-    """The collision world of an environment, shared by the copies that differ only in the
-    checkout folder their files are in."""
-
-    lock: threading.Lock = field(default_factory=threading.Lock)
-    """fcl objects are not thread-safe: one computation at a time per world."""
-    built: CollisionWorld | None = None
-
-
-@dataclass
 class LoadedEnvironment:
     path: str
     environment: Environment
@@ -87,19 +78,14 @@ class LoadedEnvironment:
     sources: dict[str, str] = field(default_factory=dict)
     """Workspace path -> blob of each file read for it: itself, its meshes, the robot and
     environment files it names; none for an environment made in memory (a draft)."""
-    shared: _World = field(default_factory=_World)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    """fcl objects are not thread-safe: one computation at a time per world."""
     made: str = field(default_factory=lambda: secrets.token_hex(8))
     """Tells apart environments made in memory, which have no sources."""
 
-    @property
-    def lock(self) -> threading.Lock:
-        return self.shared.lock
-
-    @property
+    @cached_property
     def world(self) -> CollisionWorld:
-        if self.shared.built is None:
-            self.shared.built = CollisionWorld(self.environment)
-        return self.shared.built
+        return CollisionWorld(self.environment)
 
     @property
     def version(self) -> str:

@@ -126,7 +126,8 @@ class _Connection:
                 found = await run_in_threadpool(
                     events_after, self.services.db, self.workspace_id, last
                 )
-                last = max(last, feed.floor) if not found else last
+                if not found:  # none after ``last``, so none up to the feed's floor either
+                    last = max(last, feed.floor)
             for event in found:
                 await self.send_text(event.text)
                 last = event.id
